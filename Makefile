@@ -1,0 +1,47 @@
+# holigrasp: `make repro` runs the main job, `make test` the tests; both set everything up first.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+DEBIAN_LIBS := libusb-1.0-0 libgl1 libgomp1
+export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
+export PYTHONHASHSEED := 0
+
+.PHONY: setup system-libs repro test bench report lint clean
+
+setup: $(STAMP)
+
+# The shared libraries open3d loads (libusb-1.0.so.0, libGL.so.1, libgomp.so.1); pybullet needs none.
+system-libs:
+	@missing=0; for lib in libusb-1.0.so.0 libGL.so.1 libgomp.so.1; do \
+	  ldconfig -p | grep -q "$$lib" || missing=1; done; \
+	if [ $$missing = 1 ]; then \
+	  echo "installing Debian libraries: $(DEBIAN_LIBS)"; \
+	  $(SUDO) apt-get update -qq && $(SUDO) DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(DEBIAN_LIBS); \
+	fi
+
+$(STAMP): pyproject.toml | system-libs
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $(STAMP)
+
+repro: system-libs $(STAMP)
+	dvc repro
+
+test: system-libs $(STAMP)
+	$(PY) -m pytest -q
+
+bench: system-libs $(STAMP)
+	$(PY) benchmarks/run.py --out BENCHMARKS.md
+
+report: system-libs $(STAMP)
+	dvc repro report
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src stages tests benchmarks
+	$(VENV)/bin/ruff format --check src stages tests benchmarks
+
+clean:
+	rm -rf $(VENV) .pytest_cache

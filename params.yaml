@@ -1,0 +1,63 @@
+# holigrasp parameters: one section per stage, validated on load (src/holigrasp/params.py).
+# Lengths in metres, angles in degrees, times in seconds.
+
+render:
+  seed: 20190101            # base seed: instances, poses, cameras, lights, sensor noise
+  source: sim               # sim = render the catalogue in pybullet; mcap = ingest recordings (see mcap:)
+  workers: 2               # rendering processes; the output does not depend on it
+  categories: null          # null = every catalogue category; a list restricts the dataset
+  instance_scale: 1.0       # instances per category = round(catalogue count * scale), at least 1
+  views_per_instance: 4     # captures per instance (66 instances x 4 = 264, the thesis had 265)
+  depth_encoding: 16UC1     # 16UC1 = uint16 millimetres (Kinect native), 32FC1 = float32 metres
+  physics_rate_hz: 240      # fixed physics time step = 1 / rate
+  settle_steps: 240         # steps the dropped object settles for before capture
+  camera:
+    width: 640
+    height: 480
+    focal_px: 525.0         # fx = fy, Kinect v1 colour camera at 640x480
+    near_m: 0.1             # OpenGL clip planes of the renderer
+    far_m: 6.0
+    distance_m: {low: 0.5, high: 0.8}    # camera to target; Kinect v1 minimum range is ~0.45 m
+    elevation_deg: {low: 25.0, high: 60.0}
+    target_jitter_m: 0.02   # the look-at point wanders this much around the object centre
+  lighting:
+    elevation_deg: {low: 30.0, high: 80.0}
+    ambient: {low: 0.35, high: 0.6}
+    diffuse: {low: 0.4, high: 0.7}
+    specular: {low: 0.05, high: 0.4}
+    shadow_probability: 0.5
+  sensor:
+    enabled: true           # false = ideal depth and colour (geometry tests)
+    axial_noise_a: 0.0012   # sigma_z(z) = a + b (z - z0)^2  (Nguyen et al. 2012, Kinect v1)
+    axial_noise_b: 0.0019
+    axial_noise_z0: 0.4
+    baseline_m: 0.075       # projector-camera baseline; sets the disparity quantisation
+    disparity_step_px: 0.125  # Kinect v1 disparity resolution (1/8 px); 0 = no quantisation
+    min_range_m: 0.45
+    max_range_m: 4.0
+    material_dropout:       # share of a material's pixels that return no depth
+      glass: 0.75
+      metal: 0.35
+      porcelain: 0.03
+      plastic: 0.02
+      carton: 0.01
+      wood: 0.01
+    dropout_blob_px: 3.0    # spatial correlation (Gaussian sigma, px) of the dropout holes
+    edge_threshold_m: 0.02  # a depth jump above this between neighbours is an edge
+    edge_dropout: 0.5       # share of edge pixels that return no depth
+    flying_pixel: 0.3       # share of the remaining edge pixels mixed between both sides
+    rgb_noise_sigma: 2.0    # Gaussian colour noise, 8-bit levels
+  mcap:                     # used only with source: mcap
+    directory: data/external/recordings   # *.mcap files recorded elsewhere
+    labels: data/external/labels.yaml     # file name -> {category: ..., object_id: ...}
+    color_topic: /camera/color/image_raw
+    depth_topic: /camera/depth/image_raw
+    camera_info_topic: /camera/color/camera_info
+    mask_topic: ""          # "" = the recordings carry no ground-truth mask
+    pose_topic: ""          # camera pose (geometry_msgs/PoseStamped), "" = unknown
+    max_sync_ns: 20000000   # colour and depth further apart than this (20 ms) are not paired
+    frame_stride: 1         # keep every n-th synchronised frame
+
+report:
+  contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
+  seed: 7                     # which captures the contact sheet samples

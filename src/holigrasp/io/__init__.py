@@ -1,0 +1,1 @@
+"""Readers and writers: MCAP with ROS 2 schemas, Parquet tables, atomic file replacement."""

@@ -1,0 +1,86 @@
+"""Arrow schemas of the raw-data tables (``data/raw/objects.parquet``, ``captures.parquet``).
+
+Simulated captures and ingested recordings share one capture schema; scene columns that a
+recording does not know (pose kind, light, surface, object pose) are null there.
+"""
+
+from __future__ import annotations
+
+import pyarrow as pa
+
+from holigrasp.affordances import AFFORDANCES, column_name
+
+PART = pa.struct(
+    [
+        ("part_id", pa.int32()),
+        ("name", pa.string()),
+        ("material", pa.string()),
+        ("r", pa.uint8()),
+        ("g", pa.uint8()),
+        ("b", pa.uint8()),
+    ]
+)
+
+OBJECTS = pa.schema(
+    [
+        ("object_id", pa.string()),
+        ("category", pa.string()),
+        ("instance", pa.int32()),
+        ("template", pa.string()),
+        ("shape_json", pa.string()),
+        ("parts", pa.list_(PART)),
+        ("size_x_m", pa.float64()),
+        ("size_y_m", pa.float64()),
+        ("size_z_m", pa.float64()),
+        ("volume_m3", pa.float64()),
+        *[(column_name(a), pa.bool_()) for a in AFFORDANCES],
+    ]
+)
+
+_F = pa.float64()
+CAPTURES = pa.schema(
+    [
+        ("capture_id", pa.string()),
+        ("object_id", pa.string()),
+        ("category", pa.string()),
+        ("source", pa.string()),  # "sim" or "mcap"
+        ("recording", pa.string()),  # the ingested file ("" for simulated captures)
+        ("view", pa.int32()),
+        ("pose_kind", pa.string()),
+        ("yaw_deg", _F),
+        ("surface", pa.string()),
+        ("camera_distance_m", _F),
+        ("camera_elevation_deg", _F),
+        ("camera_azimuth_deg", _F),
+        ("light_elevation_deg", _F),
+        ("light_azimuth_deg", _F),
+        ("light_ambient", _F),
+        ("light_diffuse", _F),
+        ("light_specular", _F),
+        ("light_shadow", pa.bool_()),
+        *[(f"camera_{k}", _F) for k in ("x", "y", "z", "qx", "qy", "qz", "qw")],
+        *[(f"object_{k}", _F) for k in ("x", "y", "z", "qx", "qy", "qz", "qw")],
+        ("stamp_ns", pa.int64()),
+        ("width", pa.int32()),
+        ("height", pa.int32()),
+        ("fx", _F),
+        ("fy", _F),
+        ("cx", _F),
+        ("cy", _F),
+        ("depth_encoding", pa.string()),
+        ("mcap_path", pa.string()),  # relative to the directory of captures.parquet
+        ("color_topic", pa.string()),
+        ("depth_topic", pa.string()),
+        ("camera_info_topic", pa.string()),
+        ("pose_topic", pa.string()),
+        ("mask_topic", pa.string()),
+        ("part_ids_topic", pa.string()),
+        ("mask_pixels", pa.int64()),  # ground-truth object pixels (null without a mask)
+        ("object_depth_fraction", _F),  # share of those with a depth measurement
+    ]
+)
+
+METADATA = {
+    "affordance_columns": {column_name(a): a for a in AFFORDANCES},
+    "units": {"length": "m", "angle": "deg", "time": "ns"},
+}

@@ -1,0 +1,191 @@
+"""``params.yaml``: one section per stage, validated on load.
+
+Every key has a type and, where it matters, an allowed range. An unknown key, a value of the
+wrong type or one out of range raises :class:`ParamsError` naming the file, the dotted key,
+the value and what is allowed, e.g.::
+
+    params.yaml: render.sensor.axial_noise_a = -0.1: must be >= 0
+
+Stages read only their own section (``load_params(path).render``) and DVC tracks that
+section, so a change elsewhere never re-runs them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+NonNeg = Annotated[float, Field(ge=0.0)]
+Prob = Annotated[float, Field(ge=0.0, le=1.0)]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class Range(_Section):
+    """A closed interval ``[low, high]`` something is sampled from uniformly."""
+
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Range:
+        if self.low > self.high:
+            raise ValueError(f"low ({self.low}) must not exceed high ({self.high})")
+        return self
+
+
+class CameraParams(_Section):
+    """Pinhole camera registered to depth, Kinect v1-like by default (fx = fy = 525 px at 640×480)."""
+
+    width: int = Field(ge=16, le=4096)
+    height: int = Field(ge=16, le=4096)
+    focal_px: float = Field(gt=0.0)
+    near_m: float = Field(gt=0.0)
+    far_m: float = Field(gt=0.0)
+    distance_m: Range
+    elevation_deg: Range
+    target_jitter_m: NonNeg
+
+    @model_validator(mode="after")
+    def _clip(self) -> CameraParams:
+        if self.near_m >= self.far_m:
+            raise ValueError(f"near_m ({self.near_m}) must be below far_m ({self.far_m})")
+        if self.distance_m.low <= self.near_m or self.distance_m.high >= self.far_m:
+            raise ValueError("distance_m must lie strictly between near_m and far_m")
+        if not (0.0 < self.elevation_deg.low and self.elevation_deg.high < 90.0):
+            raise ValueError("elevation_deg must lie strictly between 0 and 90")
+        return self
+
+
+class LightingParams(_Section):
+    """TinyRenderer light, sampled per capture."""
+
+    elevation_deg: Range
+    ambient: Range
+    diffuse: Range
+    specular: Range
+    shadow_probability: Prob
+
+
+class MaterialDropout(_Section):
+    """Probability that a pixel of each material returns no depth (structured light fails)."""
+
+    glass: Prob
+    carton: Prob
+    porcelain: Prob
+    metal: Prob
+    plastic: Prob
+    wood: Prob
+
+
+class SensorParams(_Section):
+    """Kinect-like depth and colour noise (see :mod:`holigrasp.sim.sensor`)."""
+
+    enabled: bool
+    axial_noise_a: NonNeg  # sigma_z = a + b (z - z0)^2, metres
+    axial_noise_b: NonNeg
+    axial_noise_z0: NonNeg
+    baseline_m: float = Field(gt=0.0)
+    disparity_step_px: NonNeg  # 0 disables quantisation
+    min_range_m: NonNeg
+    max_range_m: float = Field(gt=0.0)
+    material_dropout: MaterialDropout
+    dropout_blob_px: NonNeg
+    edge_threshold_m: float = Field(gt=0.0)
+    edge_dropout: Prob
+    flying_pixel: Prob
+    rgb_noise_sigma: NonNeg
+
+
+class McapSourceParams(_Section):
+    """Recordings made elsewhere: where they are and which topics hold what."""
+
+    directory: str
+    labels: str  # YAML: recording file name -> catalogue category (and optional object id)
+    color_topic: str
+    depth_topic: str
+    camera_info_topic: str
+    mask_topic: str  # "" when the recordings carry no ground-truth mask
+    pose_topic: str  # geometry_msgs/PoseStamped of the camera in the support frame, or ""
+    max_sync_ns: int = Field(ge=0)
+    frame_stride: int = Field(ge=1)
+
+
+class RenderParams(_Section):
+    """The ``render`` stage: simulated captures (``source: sim``) or ingest (``source: mcap``)."""
+
+    seed: int = Field(ge=0)
+    source: Literal["sim", "mcap"]
+    workers: int = Field(ge=1, le=64)
+    categories: list[str] | None
+    instance_scale: float = Field(gt=0.0, le=10.0)
+    views_per_instance: int = Field(ge=1, le=100)
+    depth_encoding: Literal["16UC1", "32FC1"]
+    physics_rate_hz: int = Field(ge=10, le=10000)
+    settle_steps: int = Field(ge=0, le=10000)
+    camera: CameraParams
+    lighting: LightingParams
+    sensor: SensorParams
+    mcap: McapSourceParams
+
+
+class ReportParams(_Section):
+    """The ``report`` stage."""
+
+    contact_sheet_captures: int = Field(ge=1, le=64)
+    seed: int = Field(ge=0)
+
+
+class Params(_Section):
+    """All of ``params.yaml``."""
+
+    render: RenderParams
+    report: ReportParams
+
+
+class ParamsError(ValueError):
+    """``params.yaml`` is invalid; the message names the file, key, value and allowed range."""
+
+
+def _describe(error: dict, raw: dict) -> str:
+    key = ".".join(str(p) for p in error["loc"])
+    value = raw
+    for part in error["loc"]:
+        value = value.get(part, "<missing>") if isinstance(value, dict) else "<missing>"
+    kind = error["type"]
+    ctx = error.get("ctx", {})
+    if kind == "extra_forbidden":
+        return f"{key}: unknown key"
+    if kind == "missing":
+        return f"{key}: missing"
+    bounds = {"greater_than_equal": ">=", "greater_than": ">", "less_than_equal": "<=", "less_than": "<"}
+    if kind in bounds:
+        limit = next(iter(ctx.values()))
+        return f"{key} = {value!r}: must be {bounds[kind]} {limit}"
+    return f"{key} = {value!r}: {error['msg']}"
+
+
+def parse_params(raw: object, source: str = "params.yaml") -> Params:
+    """Validate an already-loaded mapping."""
+    if not isinstance(raw, dict):
+        raise ParamsError(f"{source}: expected a mapping of stage sections, got {type(raw).__name__}")
+    try:
+        return Params.model_validate(raw)
+    except ValidationError as exc:
+        lines = [_describe(e, raw) for e in exc.errors()]
+        raise ParamsError(f"{source}: " + "; ".join(lines)) from None
+
+
+def load_params(path: str | Path = "params.yaml") -> Params:
+    """Load ``params.yaml`` with the safe YAML loader and validate it."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParamsError(f"{path}: cannot read: {exc}") from exc
+    return parse_params(raw, str(path))

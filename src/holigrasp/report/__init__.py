@@ -1,0 +1,1 @@
+"""The pipeline report: HTML and Markdown built from the artifacts, never typed in."""

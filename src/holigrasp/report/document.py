@@ -1,0 +1,114 @@
+"""A small report builder that writes the same content as HTML and as Markdown.
+
+Sections add headings, paragraphs, tables and matplotlib figures; :meth:`Report.write`
+renders both documents. Figures are saved as PNG without a software/date stamp, so an
+unchanged input gives unchanged files.
+"""
+
+from __future__ import annotations
+
+import html
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from holigrasp.io.atomic import atomic_path  # noqa: E402
+
+CSS = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
+th:first-child, td:first-child { text-align: left; }
+th { background: #f3f3f3; }
+figure { margin: 1.5em 0; } figure img { max-width: 100%; }
+figcaption, caption { color: #555; font-size: 0.9em; caption-side: bottom; text-align: left; }
+"""
+
+
+@dataclass
+class Report:
+    """Accumulates blocks; ``figures_dir`` receives the PNGs, linked as ``figures/<name>.png``."""
+
+    title: str
+    figures_dir: Path
+    blocks: list[tuple[str, object]] = field(default_factory=list)
+
+    def heading(self, text: str, level: int = 2) -> None:
+        self.blocks.append(("heading", (level, text)))
+
+    def text(self, paragraph: str) -> None:
+        """A paragraph of plain text (``**bold**`` and `` `code` `` are kept in Markdown only)."""
+        self.blocks.append(("text", paragraph))
+
+    def table(self, columns: list[str], rows: list[list[object]], caption: str = "") -> None:
+        self.blocks.append(("table", (columns, [[_cell(v) for v in row] for row in rows], caption)))
+
+    def figure(self, fig: Figure, name: str, caption: str) -> None:
+        """Save ``fig`` as ``<figures_dir>/<name>.png`` and add it with a caption."""
+        self.figures_dir.mkdir(parents=True, exist_ok=True)
+        path = self.figures_dir / f"{name}.png"
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=100, bbox_inches="tight", metadata={"Software": None})
+        plt.close(fig)
+        self.blocks.append(("figure", (f"{self.figures_dir.name}/{name}.png", caption)))
+
+    def markdown(self) -> str:
+        out = [f"# {self.title}", ""]
+        for kind, body in self.blocks:
+            if kind == "heading":
+                level, text = body
+                out += ["#" * level + " " + text, ""]
+            elif kind == "text":
+                out += [body, ""]
+            elif kind == "table":
+                columns, rows, caption = body
+                out.append("| " + " | ".join(columns) + " |")
+                out.append("|" + "|".join("---" for _ in columns) + "|")
+                out += ["| " + " | ".join(row) + " |" for row in rows]
+                out += ["", f"*{caption}*" if caption else "", ""]
+            elif kind == "figure":
+                src, caption = body
+                out += [f"![{caption}]({src})", "", f"*{caption}*", ""]
+        return "\n".join(out).rstrip() + "\n"
+
+    def html(self) -> str:
+        esc = html.escape
+        out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{esc(self.title)}</title>",
+               f"<style>{CSS}</style></head><body>", f"<h1>{esc(self.title)}</h1>"]  # fmt: skip
+        for kind, body in self.blocks:
+            if kind == "heading":
+                level, text = body
+                out.append(f"<h{level}>{esc(text)}</h{level}>")
+            elif kind == "text":
+                out.append(f"<p>{esc(body.replace('**', '').replace('`', ''))}</p>")
+            elif kind == "table":
+                columns, rows, caption = body
+                out.append("<table>")
+                if caption:
+                    out.append(f"<caption>{esc(caption)}</caption>")
+                out.append("<tr>" + "".join(f"<th>{esc(c)}</th>" for c in columns) + "</tr>")
+                out += ["<tr>" + "".join(f"<td>{esc(v)}</td>" for v in row) + "</tr>" for row in rows]
+                out.append("</table>")
+            elif kind == "figure":
+                src, caption = body
+                out.append(
+                    f"<figure><img src='{esc(src)}' alt='{esc(caption)}'><figcaption>{esc(caption)}</figcaption></figure>"
+                )
+        out.append("</body></html>")
+        return "\n".join(out) + "\n"
+
+    def write(self, html_path: Path, markdown_path: Path) -> None:
+        for path, content in ((html_path, self.html()), (markdown_path, self.markdown())):
+            with atomic_path(path) as tmp:
+                tmp.write_text(content, encoding="utf-8")
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+    return str(value)

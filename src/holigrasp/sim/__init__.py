@@ -1,0 +1,1 @@
+"""Simulation: pybullet scenes, the depth-sensor model and capture sampling."""

@@ -1,0 +1,37 @@
+"""DVC stage ``report``: ``reports/index.html`` and ``reports/report.md`` from the artifacts.
+
+Each pipeline stage contributes a section; figures go to ``reports/figures/`` beside the
+documents.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from _common import run_stage
+from holigrasp.params import load_params
+from holigrasp.report.dataset_section import add_dataset_section
+from holigrasp.report.document import Report
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"), help="parameters file (section report)")
+    parser.add_argument("--objects", type=Path, required=True, help="data/raw/objects.parquet")
+    parser.add_argument("--captures", type=Path, required=True, help="data/raw/captures.parquet")
+    parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
+    parser.add_argument("--markdown", type=Path, required=True, help="output: report Markdown")
+    parser.add_argument("--figures", type=Path, required=True, help="output: figures directory (beside the HTML)")
+    args = parser.parse_args()
+    if args.figures.parent.resolve() != args.html.parent.resolve():
+        parser.error("--figures must be a directory beside --html (the report links figures relatively)")
+
+    params = load_params(args.params).report
+    report = Report("holigrasp report", args.figures)
+    add_dataset_section(report, args.objects, args.captures, params.contact_sheet_captures, params.seed)
+    report.write(args.html, args.markdown)
+
+
+if __name__ == "__main__":
+    run_stage("report", main)

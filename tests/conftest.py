@@ -1,0 +1,52 @@
+"""Shared fixtures: the tiny parameter profile, the catalogue and a rendered tiny dataset."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from holigrasp.catalogue.catalogue import DEFAULT_CATALOGUE, load_catalogue
+from holigrasp.params import load_params
+
+ROOT = Path(__file__).resolve().parents[1]
+TEST_PARAMS = ROOT / "params.test.yaml"
+
+
+@pytest.fixture(scope="session")
+def params():
+    return load_params(TEST_PARAMS)
+
+
+@pytest.fixture(scope="session")
+def catalogue():
+    return load_catalogue(DEFAULT_CATALOGUE)
+
+
+def run_stage(script: str, *args: str | Path, check: bool = True) -> subprocess.CompletedProcess:
+    """Run ``stages/<script>`` as DVC would, from the repository root."""
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    cmd = [sys.executable, str(ROOT / "stages" / script), *map(str, args)]
+    result = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
+    if check and result.returncode != 0:
+        raise AssertionError(f"{script} failed ({result.returncode}):\n{result.stderr}")
+    return result
+
+
+def render_args(params_path: Path, out: Path) -> list[str | Path]:
+    return [
+        "--params", params_path, "--catalogue", DEFAULT_CATALOGUE,
+        "--objects", out / "objects.parquet", "--captures", out / "captures.parquet",
+        "--mcap-dir", out / "captures", "--metrics", out / "render.json", "--no-progress",
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def rendered(tmp_path_factory) -> Path:
+    """The tiny simulated dataset, rendered once by the ``render`` stage command."""
+    out = tmp_path_factory.mktemp("raw")
+    run_stage("render.py", *render_args(TEST_PARAMS, out))
+    return out
