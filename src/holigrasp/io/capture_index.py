@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from pathlib import Path
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from holigrasp.affordances import AFFORDANCES, column_name
 from holigrasp.catalogue.catalogue import Instance
-from holigrasp.io.mcap_capture import CANONICAL_TOPICS, RGBDFrame
+from holigrasp.io.mcap_capture import CANONICAL_TOPICS, RGBDFrame, Topics, read_frames
 from holigrasp.io.schemas import CAPTURES
 
 
@@ -89,3 +92,10 @@ def capture_row(
         object_depth_fraction=depth_fraction,
     )
     return row
+
+
+def read_capture(captures_path: str | Path, row: Mapping) -> RGBDFrame:
+    """The frame of one ``captures.parquet`` row (a mapping or a pandas row), with its own topics."""
+    topics = Topics(row["color_topic"], row["depth_topic"], row["camera_info_topic"], row["pose_topic"],
+                    row["mask_topic"], row["part_ids_topic"])  # fmt: skip
+    return read_frames(Path(captures_path).parent / row["mcap_path"], topics)[0]

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 from mcap_ros2.decoder import DecoderFactory
@@ -205,7 +204,7 @@ def _read_messages(path: Path, wanted: list[str]) -> dict[str, list[object]]:
                 by_topic[channel.topic].append(decoded)
     except McapInputError:
         raise
-    except (McapError, EOFError, OSError, ValueError, KeyError, IndexError, AssertionError) as exc:
+    except Exception as exc:  # McapError, zstd/lz4 errors, struct errors, CDR errors: all mean a bad file
         raise McapInputError(path, None, f"truncated or corrupt MCAP file ({type(exc).__name__}: {exc})") from exc
     for topic, messages in by_topic.items():
         if not messages:

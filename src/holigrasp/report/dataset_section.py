@@ -11,15 +11,8 @@ import numpy as np
 import pandas as pd
 
 from holigrasp.affordances import AFFORDANCES, THESIS_COUNTS, column_name
-from holigrasp.io.mcap_capture import RGBDFrame, Topics, read_frames
+from holigrasp.io.capture_index import read_capture
 from holigrasp.report.document import Report
-
-
-def _frame(captures_path: Path, row: pd.Series) -> RGBDFrame:
-    topics = Topics(
-        row.color_topic, row.depth_topic, row.camera_info_topic, row.pose_topic, row.mask_topic, row.part_ids_topic
-    )
-    return read_frames(captures_path.parent / row.mcap_path, topics)[0]
 
 
 def affordance_counts(objects: pd.DataFrame, captures: pd.DataFrame) -> pd.DataFrame:
@@ -42,7 +35,7 @@ def depth_by_material(captures_path: Path, objects: pd.DataFrame, captures: pd.D
     for row in captures.itertuples(index=False):
         if not row.part_ids_topic:
             continue
-        frame = _frame(captures_path, pd.Series(row._asdict()))
+        frame = read_capture(captures_path, row._asdict())
         for part_id, material in materials[row.object_id].items():
             pixels = frame.part_ids == part_id
             total[material] += int(pixels.sum())
@@ -65,7 +58,7 @@ def contact_sheet(captures_path: Path, captures: pd.DataFrame, n: int, seed: int
         ax.axis("off")
     for k, i in enumerate(picks):
         row = captures.iloc[int(i)]
-        frame = _frame(captures_path, row)
+        frame = read_capture(captures_path, row)
         r, c = divmod(k, cols)
         axes[r, 2 * c].imshow(frame.rgb)
         axes[r, 2 * c].set_title(row.capture_id, fontsize=9)
