@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 import pybullet as p
 
 from holigrasp.camera import Intrinsics, look_at, opengl_projection_matrix, opengl_view_matrix

@@ -92,8 +92,12 @@ def test_custom_topics_sync_and_stride(tmp_path):
     frames = [(0, rgb, None), (2 * ms, None, depth), (100 * ms, rgb, None), (160 * ms, None, depth),
               (200 * ms, rgb, None), (203 * ms, None, depth), (300 * ms, rgb, None), (301 * ms, None, depth)]  # fmt: skip
     path = tmp_path / "rec.mcap"
-    write_recording(path, frames, intr, color_topic="/kinect/rgb", depth_topic="/kinect/depth", info_topic="/kinect/info")
-    topics = Topics(color="/kinect/rgb", depth="/kinect/depth", camera_info="/kinect/info", pose="", mask="", part_ids="")
+    write_recording(
+        path, frames, intr, color_topic="/kinect/rgb", depth_topic="/kinect/depth", info_topic="/kinect/info"
+    )
+    topics = Topics(
+        color="/kinect/rgb", depth="/kinect/depth", camera_info="/kinect/info", pose="", mask="", part_ids=""
+    )
     synced = read_frames(path, topics, max_sync_ns=20 * ms)
     assert [f.stamp_ns for f in synced] == [0, 200 * ms, 300 * ms]  # the 60 ms gap is not a pair
     assert [f.stamp_ns for f in read_frames(path, topics, max_sync_ns=20 * ms, frame_stride=2)] == [0, 300 * ms]

@@ -7,8 +7,9 @@ import copy
 import pytest
 import yaml
 
-from conftest import ROOT
 from holigrasp.params import ParamsError, load_params, parse_params
+
+from conftest import ROOT
 
 pytestmark = pytest.mark.unit
 

@@ -21,7 +21,11 @@ pytestmark = pytest.mark.integration
 
 
 def digest_tree(root) -> dict[str, str]:
-    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
 
 
 def profile(tmp_path, name="params.yaml", **render_changes):
@@ -49,7 +53,9 @@ def test_outputs_and_schema(rendered):
         frame = read_capture(rendered / "captures.parquet", row._asdict())
         assert frame.rgb.shape == (row.height, row.width, 3)
         assert frame.mask.sum() == row.mask_pixels > 0
-        assert set(np.unique(frame.part_ids)) <= set(range(len(objects.set_index("object_id").loc[row.object_id, "parts"]) + 1))
+        assert set(np.unique(frame.part_ids)) <= set(
+            range(len(objects.set_index("object_id").loc[row.object_id, "parts"]) + 1)
+        )
     metrics = yaml.safe_load((rendered / "render.json").read_text())
     assert metrics["captures"] == 4 and metrics["positives"]["Cutting"] == 1
 
@@ -79,7 +85,11 @@ def make_recordings(tmp_path, corrupt: bool = False):
         (rec / "table_knife.mcap").write_bytes(data[: len(data) - 200])
     labels = tmp_path / "labels.yaml"
     labels.write_text("kitchen_mug.mcap: {category: mug, object_id: blue_mug}\ntable_knife.mcap: {category: knife}\n")
-    return profile(tmp_path, "ingest.yaml", source="mcap", mcap__directory=str(rec), mcap__labels=str(labels)), rgb, depth
+    return (
+        profile(tmp_path, "ingest.yaml", source="mcap", mcap__directory=str(rec), mcap__labels=str(labels)),
+        rgb,
+        depth,
+    )
 
 
 def test_ingest_produces_the_same_capture_index(tmp_path, rendered):

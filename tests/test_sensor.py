@@ -27,8 +27,12 @@ def sensor(**changes):
 
 
 def no_effects(**changes):
-    dropout = sensor().material_dropout.model_copy(update=dict.fromkeys(("glass", "carton", "porcelain", "metal", "plastic", "wood"), 0.0))
-    return sensor(**{"disparity_step_px": 0.0, "edge_dropout": 0.0, "flying_pixel": 0.0, "material_dropout": dropout, **changes})
+    dropout = sensor().material_dropout.model_copy(
+        update=dict.fromkeys(("glass", "carton", "porcelain", "metal", "plastic", "wood"), 0.0)
+    )
+    return sensor(
+        **{"disparity_step_px": 0.0, "edge_dropout": 0.0, "flying_pixel": 0.0, "material_dropout": dropout, **changes}
+    )
 
 
 @pytest.mark.parametrize("z", [0.6, 1.0, 2.0, 3.0])
