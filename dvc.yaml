@@ -15,6 +15,7 @@ stages:
       - src/holigrasp/camera.py
       - src/holigrasp/params.py
       - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
       - src/holigrasp/affordances.py
       - data/external
     params:
@@ -27,10 +28,73 @@ stages:
       - data/metrics/render.json:
           cache: false
 
+  segment:
+    cmd: >-
+      python stages/segment.py --params params.yaml --captures data/raw/captures.parquet
+      --clouds data/interim/clouds --quality data/interim/segment_quality.parquet
+      --metrics data/metrics/segment.json --no-progress
+    deps:
+      - stages/segment.py
+      - stages/_common.py
+      - src/holigrasp/perception
+      - src/holigrasp/io
+      - src/holigrasp/camera.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/captures.parquet
+      - data/raw/captures
+    params:
+      - segment
+    outs:
+      - data/interim/clouds
+      - data/interim/segment_quality.parquet
+    metrics:
+      - data/metrics/segment.json:
+          cache: false
+
+  features:
+    cmd: >-
+      python stages/features.py --params params.yaml
+      --catalogue src/holigrasp/catalogue/objects.yaml
+      --objects data/raw/objects.parquet --captures data/raw/captures.parquet
+      --clouds data/interim/clouds --quality data/interim/segment_quality.parquet
+      --features data/features/objects.parquet --point-words data/features/point_words.parquet
+      --models data/models/features --metrics data/metrics/features.json --no-progress
+    deps:
+      - stages/features.py
+      - stages/_common.py
+      - src/holigrasp/features
+      - src/holigrasp/perception/clouds.py
+      - src/holigrasp/sim
+      - src/holigrasp/catalogue
+      - src/holigrasp/io
+      - src/holigrasp/camera.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/objects.parquet
+      - data/raw/captures.parquet
+      - data/raw/captures
+      - data/interim/clouds
+      - data/interim/segment_quality.parquet
+    params:
+      - features
+    outs:
+      - data/features/objects.parquet
+      - data/features/point_words.parquet
+      - data/models/features
+    metrics:
+      - data/metrics/features.json:
+          cache: false
+
   report:
     cmd: >-
       python stages/report.py --params params.yaml
       --objects data/raw/objects.parquet --captures data/raw/captures.parquet
+      --quality data/interim/segment_quality.parquet --clouds data/interim/clouds
+      --features data/features/objects.parquet --point-words data/features/point_words.parquet
+      --features-metrics data/metrics/features.json
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
       - stages/report.py
@@ -38,9 +102,16 @@ stages:
       - src/holigrasp/report
       - src/holigrasp/io
       - src/holigrasp/affordances.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/perception/clouds.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
       - data/raw/captures
+      - data/interim/segment_quality.parquet
+      - data/interim/clouds
+      - data/features/objects.parquet
+      - data/features/point_words.parquet
+      - data/metrics/features.json
     params:
       - report
     outs:

@@ -58,6 +58,49 @@ render:
     max_sync_ns: 20000000   # colour and depth further apart than this (20 ms) are not paired
     frame_stride: 1         # keep every n-th synchronised frame
 
+segment:
+  seed: 3                   # open3d RANSAC / DBSCAN seed
+  workers: 2                # processes; the output does not depend on it
+  strict: false             # true = a capture that cannot be segmented fails the stage
+  plane_distance_m: 0.006   # RANSAC inlier distance of the support plane (~2x Kinect noise at 0.8 m)
+  plane_iterations: 500
+  min_plane_fraction: 0.2   # below this share of valid pixels on the plane: "no_plane"
+  min_height_m: 0.006       # points this far above the plane and more belong to objects
+  max_height_m: 0.6
+  dbscan_eps_m: 0.015       # Euclidean clustering neighbourhood
+  dbscan_min_points: 10
+  min_object_points: 150    # smaller object clusters: "too_few_points"
+  normal_radius_m: 0.012    # normal estimation (hybrid search)
+  normal_max_nn: 30
+
+features:
+  seed: 5                   # codebooks (k-means), material patches and classifier
+  workers: 2
+  ransac_iterations: 300    # per primitive (cylinder, sphere, box planes)
+  ransac_distance_m: 0.004  # inlier distance to a primitive's surface
+  ransac_max_points: 3000   # primitives are fitted to a seeded subsample of this size
+  histogram_bins: 11        # intensity and gradient histograms (thesis: 11)
+  gradient_sigma_px: 1.0    # Gaussian derivative scale
+  gradient_max: [0.25, 0.12, 0.08]  # upper bin edge of gradient orders 1, 2, 3 (intensity in [0, 1])
+  felzenszwalb_scale: 100.0 # Alg. 4 patches (skimage.segmentation.felzenszwalb)
+  felzenszwalb_sigma: 0.8
+  felzenszwalb_min_size: 20
+  fpfh_radii_m: [0.01, 0.03, 0.05]  # FPFH support radii (thesis: 1, 3, 5 cm)
+  fpfh_max_nn: 100
+  fpfh_words: 40            # k-means codebook size per radius
+  hog_cell_px: 8
+  hog_words: 33             # k-means codebook over HoG blocks; with the rest the vector has 234 columns
+  codebook_samples: 20000   # descriptors sampled (seeded) to fit each codebook
+  material:
+    patches_per_material: 40  # rendered training patches per material, apart from the captures
+    patch_px: 96
+    sift_step_px: 6         # dense SIFT grid
+    sift_size_px: 12.0
+    pca_components: 32      # SIFT decorrelation (thesis: 80)
+    gmm_components: 16      # Fisher vector vocabulary (thesis: 256)
+    svm_c: 1.0
+
 report:
   contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
-  seed: 7                     # which captures the contact sheet samples
+  painted_captures: 6         # captures whose points are painted by feature words
+  seed: 7                     # which captures the report samples

@@ -13,9 +13,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import bench_features  # noqa: E402
+
 import bench_render  # noqa: E402
 
-BENCHMARKS = [bench_render]
+BENCHMARKS = [bench_render, bench_features]
 
 
 def _fmt(value: object) -> str:

@@ -15,7 +15,12 @@ from holigrasp.io.ingest import IngestError
 from holigrasp.io.mcap_capture import McapInputError
 from holigrasp.params import ParamsError
 
-INPUT_ERRORS = (ParamsError, CatalogueError, McapInputError, IngestError)
+
+class StageError(RuntimeError):
+    """A stage cannot produce its outputs from these inputs (the message says why)."""
+
+
+INPUT_ERRORS = (ParamsError, CatalogueError, McapInputError, IngestError, StageError)
 
 
 def run_stage(name: str, main: Callable[[], None]) -> None:

@@ -13,6 +13,7 @@ from _common import run_stage
 from holigrasp.params import load_params
 from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
+from holigrasp.report.perception_section import add_features_section, add_segmentation_section
 
 
 def main() -> None:
@@ -20,6 +21,11 @@ def main() -> None:
     parser.add_argument("--params", type=Path, default=Path("params.yaml"), help="parameters file (section report)")
     parser.add_argument("--objects", type=Path, required=True, help="data/raw/objects.parquet")
     parser.add_argument("--captures", type=Path, required=True, help="data/raw/captures.parquet")
+    parser.add_argument("--quality", type=Path, required=True, help="data/interim/segment_quality.parquet")
+    parser.add_argument("--clouds", type=Path, required=True, help="data/interim/clouds")
+    parser.add_argument("--features", type=Path, required=True, help="data/features/objects.parquet")
+    parser.add_argument("--point-words", type=Path, required=True, help="data/features/point_words.parquet")
+    parser.add_argument("--features-metrics", type=Path, required=True, help="data/metrics/features.json")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
     parser.add_argument("--markdown", type=Path, required=True, help="output: report Markdown")
     parser.add_argument("--figures", type=Path, required=True, help="output: figures directory (beside the HTML)")
@@ -30,6 +36,9 @@ def main() -> None:
     params = load_params(args.params).report
     report = Report("holigrasp report", args.figures)
     add_dataset_section(report, args.objects, args.captures, params.contact_sheet_captures, params.seed)
+    add_segmentation_section(report, args.quality)
+    add_features_section(report, args.features, args.point_words, args.features_metrics, args.clouds, args.captures,
+                         params.painted_captures, params.seed)  # fmt: skip
     report.write(args.html, args.markdown)
 
 

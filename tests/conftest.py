@@ -50,3 +50,34 @@ def rendered(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("raw")
     run_stage("render.py", *render_args(TEST_PARAMS, out))
     return out
+
+
+def segment_args(params_path: Path, raw: Path, out: Path) -> list[str | Path]:
+    return [
+        "--params", params_path, "--captures", raw / "captures.parquet", "--clouds", out / "clouds",
+        "--quality", out / "segment_quality.parquet", "--metrics", out / "segment.json", "--no-progress",
+    ]  # fmt: skip
+
+
+def features_args(params_path: Path, raw: Path, interim: Path, out: Path) -> list[str | Path]:
+    return [
+        "--params", params_path, "--catalogue", DEFAULT_CATALOGUE, "--objects", raw / "objects.parquet",
+        "--captures", raw / "captures.parquet", "--clouds", interim / "clouds",
+        "--quality", interim / "segment_quality.parquet", "--features", out / "objects.parquet",
+        "--point-words", out / "point_words.parquet", "--models", out / "models", "--metrics", out / "features.json",
+        "--no-progress",
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def segmented(rendered, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("interim")
+    run_stage("segment.py", *segment_args(TEST_PARAMS, rendered, out))
+    return out
+
+
+@pytest.fixture(scope="session")
+def featurised(rendered, segmented, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("features")
+    run_stage("features.py", *features_args(TEST_PARAMS, rendered, segmented, out))
+    return out

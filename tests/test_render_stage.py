@@ -127,16 +127,3 @@ def test_bad_input_fails_clearly_and_keeps_earlier_outputs(rendered, tmp_path, b
     assert "Traceback" not in result.stderr
     assert digest_tree(out) == before
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary leftovers
-
-
-def test_report_links_every_figure(rendered, tmp_path):
-    reports = tmp_path / "reports"
-    run_stage("report.py", "--params", TEST_PARAMS, "--objects", rendered / "objects.parquet",
-              "--captures", rendered / "captures.parquet", "--html", reports / "index.html",
-              "--markdown", reports / "report.md", "--figures", reports / "figures")  # fmt: skip
-    html = (reports / "index.html").read_text()
-    sources = re.findall(r"<img src='([^']+)'", html)
-    assert {"figures/contact_sheet.png", "figures/affordance_counts.png"} <= set(sources)
-    assert all((reports / s).is_file() for s in sources)
-    markdown = (reports / "report.md").read_text()
-    assert all(f"| {a} |" in markdown for a in AFFORDANCES)

@@ -134,10 +134,70 @@ class RenderParams(_Section):
     mcap: McapSourceParams
 
 
+class SegmentParams(_Section):
+    """The ``segment`` stage: support plane, object cluster, normals (:mod:`holigrasp.perception`)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    strict: bool  # true: a capture that cannot be segmented fails the stage
+    plane_distance_m: float = Field(gt=0.0, le=0.1)
+    plane_iterations: int = Field(ge=10, le=100000)
+    min_plane_fraction: Prob
+    min_height_m: NonNeg
+    max_height_m: float = Field(gt=0.0)
+    dbscan_eps_m: float = Field(gt=0.0, le=0.5)
+    dbscan_min_points: int = Field(ge=1)
+    min_object_points: int = Field(ge=10)
+    normal_radius_m: float = Field(gt=0.0, le=0.2)
+    normal_max_nn: int = Field(ge=3, le=1000)
+
+    @model_validator(mode="after")
+    def _heights(self) -> SegmentParams:
+        if self.min_height_m >= self.max_height_m:
+            raise ValueError(f"min_height_m ({self.min_height_m}) must be below max_height_m ({self.max_height_m})")
+        return self
+
+
+class MaterialParams(_Section):
+    """Material classifier: dense SIFT → PCA → GMM Fisher vectors → one-vs-rest linear SVMs."""
+
+    patches_per_material: int = Field(ge=4, le=10000)
+    patch_px: int = Field(ge=32, le=512)
+    sift_step_px: int = Field(ge=2, le=64)
+    sift_size_px: float = Field(gt=0.0, le=64.0)
+    pca_components: int = Field(ge=2, le=128)
+    gmm_components: int = Field(ge=1, le=512)
+    svm_c: float = Field(gt=0.0)
+
+
+class FeatureParams(_Section):
+    """The ``features`` stage: the stacked object features of thesis §4.b / §4.e.1."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    ransac_iterations: int = Field(ge=10, le=100000)
+    ransac_distance_m: float = Field(gt=0.0, le=0.1)
+    ransac_max_points: int = Field(ge=50)
+    histogram_bins: int = Field(ge=2, le=256)
+    gradient_sigma_px: float = Field(gt=0.0, le=10.0)
+    gradient_max: list[Annotated[float, Field(gt=0.0)]] = Field(min_length=3, max_length=3)
+    felzenszwalb_scale: float = Field(gt=0.0)
+    felzenszwalb_sigma: NonNeg
+    felzenszwalb_min_size: int = Field(ge=1)
+    fpfh_radii_m: list[Annotated[float, Field(gt=0.0, le=0.5)]] = Field(min_length=1)
+    fpfh_max_nn: int = Field(ge=5, le=10000)
+    fpfh_words: int = Field(ge=2, le=1000)
+    hog_cell_px: int = Field(ge=4, le=64)
+    hog_words: int = Field(ge=2, le=1000)
+    codebook_samples: int = Field(ge=100)
+    material: MaterialParams
+
+
 class ReportParams(_Section):
     """The ``report`` stage."""
 
     contact_sheet_captures: int = Field(ge=1, le=64)
+    painted_captures: int = Field(ge=1, le=32)
     seed: int = Field(ge=0)
 
 
@@ -145,6 +205,8 @@ class Params(_Section):
     """All of ``params.yaml``."""
 
     render: RenderParams
+    segment: SegmentParams
+    features: FeatureParams
     report: ReportParams
 
 

@@ -444,11 +444,11 @@ categories:
     template: utensil
     instances: 1
     poses: {upright: 1.0}
-    shape: {kind: fork, handle_length: [0.1, 0.12], handle_width: [0.01, 0.013], handle_thickness: 0.003,
-            head_length: [0.05, 0.06], head_width: [0.022, 0.026], head_depth: 0.003}
+    shape: {kind: fork, handle_length: [0.1, 0.12], handle_width: [0.012, 0.015], handle_thickness: 0.009,
+            head_length: [0.05, 0.06], head_width: [0.022, 0.026], head_depth: 0.007}
     parts:
-      handle: {material: metal, palette: [steel, silver]}
-      head: {material: metal, colour: handle}
+      handle: {material: [plastic, wood, metal], palette: [black, white, light_wood, steel]}
+      head: {material: metal, palette: [steel, silver]}
     affordances: [Eating From, Stirring, Tool]
 
   spatula:
@@ -582,7 +582,7 @@ categories:
     template: hook
     instances: 1
     poses: {upright: 1.0}
-    shape: {kind: s_hook, width: 0.05, height: [0.08, 0.1], wire_radius: 0.003}
+    shape: {kind: s_hook, width: 0.05, height: [0.08, 0.1], wire_radius: [0.0045, 0.0055]}
     parts:
       hook: {material: metal, palette: [silver, black]}
     affordances: [Hanging, Loop Grasp]

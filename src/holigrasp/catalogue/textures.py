@@ -25,33 +25,36 @@ def _shade(colour: Colour, factor: np.ndarray) -> np.ndarray:
 
 
 def grain(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:
-    """Wood: wavy annual rings along v, with fine fibre noise."""
-    u = np.tile(np.linspace(0, 1, size), (size, 1))
-    warp = 0.04 * _smooth_noise(size, size / 8, rng)
-    rings = np.sin(2 * np.pi * int(rng.integers(6, 13)) * (u + warp))  # whole periods: tileable
-    fibres = 0.05 * _smooth_noise(size, 0.7, rng)
-    return _shade(colour, 0.85 + 0.12 * rings + fibres)
+    """Wood: dark, slightly wavy grain lines along v over lighter wood, with fibre noise."""
+    u = np.tile(np.linspace(0, 1, size, endpoint=False), (size, 1))
+    warp = 0.03 * _smooth_noise(size, size / 8, rng)
+    lines = np.sin(2 * np.pi * int(rng.integers(10, 18)) * (u + warp))  # whole periods: tileable
+    fibres = 0.06 * _smooth_noise(size, 0.7, rng)
+    return _shade(colour, 0.9 + 0.22 * np.sign(lines) * np.abs(lines) ** 3 + fibres)
 
 
 def print_(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:
-    """Carton: printed label bands and blocks in contrasting colours over fibre noise."""
+    """Carton: a printed label: contrasting blocks, and lines of dark "text" dashes."""
     img = _shade(colour, 1.0 + 0.04 * _smooth_noise(size, 1.0, rng))
-    for _ in range(int(rng.integers(2, 5))):
+    for _ in range(int(rng.integers(2, 4))):
         accent = rng.integers(0, 256, 3)
-        r0, r1 = np.sort(rng.integers(0, size, 2))
-        c0, c1 = np.sort(rng.integers(0, size, 2))
-        if rng.random() < 0.5:
-            c0, c1 = 0, size
-        img[r0 : r1 + 2, c0 : c1 + 2] = accent
+        r0 = int(rng.integers(0, size - size // 6))
+        img[r0 : r0 + int(rng.integers(size // 16, size // 6))] = accent
+    ink = np.array([25, 25, 30]) if np.mean(colour) > 110 else np.array([235, 235, 235])
+    for row in range(int(rng.integers(2, 8)), size - 4, int(rng.integers(7, 11))):
+        dashes = rng.random(size // 3 + 1) < 0.7
+        cols = np.repeat(dashes, 3)[:size] & (np.arange(size) % 3 != 2)
+        img[row : row + 2, cols] = ink
     return img
 
 
 def brushed(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:
-    """Metal: anisotropic streaks along u and a broad sheen gradient."""
+    """Metal: fine streaks along u and broad reflection bands of the surroundings."""
     streaks = ndimage.gaussian_filter1d(rng.standard_normal((size, size)), sigma=size / 6, axis=1, mode="wrap")
     streaks /= max(float(streaks.std()), 1e-12)
-    sheen = np.linspace(-1, 1, size)[None, :] ** 2
-    return _shade(colour, 1.0 + 0.07 * streaks - 0.12 * sheen)
+    v = np.linspace(0, 1, size, endpoint=False)[:, None]
+    bands = np.sin(2 * np.pi * (int(rng.integers(2, 5)) * v + rng.uniform()))
+    return _shade(colour, 0.95 + 0.1 * streaks + 0.3 * np.sign(bands) * np.abs(bands) ** 0.5)
 
 
 def glaze(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:
@@ -71,8 +74,12 @@ def speckle(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:
 
 
 def glass(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:
-    """Glass: pale tint with soft highlights and refraction-like low-frequency variation."""
-    return _shade(colour, 0.95 + 0.08 * _smooth_noise(size, size / 10, rng))
+    """Glass: pale tint with bright vertical reflection streaks and soft refraction-like variation."""
+    u = np.linspace(0, 1, size, endpoint=False)[None, :]
+    streaks = np.exp(-(((u - rng.uniform(0.1, 0.4)) / 0.03) ** 2)) + 0.7 * np.exp(
+        -(((u - rng.uniform(0.55, 0.9)) / 0.05) ** 2)
+    )
+    return _shade(colour, 0.85 + 0.08 * _smooth_noise(size, size / 10, rng) + 0.35 * streaks)
 
 
 def checker(colour: Colour, rng: np.random.Generator, size: int) -> np.ndarray:

@@ -19,13 +19,21 @@ from holigrasp.io.atomic import atomic_path
 METADATA_KEY = b"holigrasp"
 
 
-def write_table(path: str | Path, rows: list[dict[str, Any]], schema: pa.Schema, metadata: dict | None = None) -> None:
-    """Write ``rows`` with ``schema`` to ``path`` atomically; ``metadata`` goes in the schema."""
-    table = pa.Table.from_pylist(rows, schema=schema)
+def write_table(
+    path: str | Path, rows: list[dict[str, Any]] | dict[str, Any], schema: pa.Schema, metadata: dict | None = None
+) -> None:
+    """Write ``rows`` (a list of row dicts, or a dict of columns) with ``schema`` to ``path`` atomically.
+
+    ``metadata`` (JSON-serialisable) goes in the schema under the key ``holigrasp``.
+    """
+    if isinstance(rows, dict):
+        table = pa.table({f.name: pa.array(rows[f.name], type=f.type) for f in schema}, schema=schema)
+    else:
+        table = pa.Table.from_pylist(rows, schema=schema)
     if metadata is not None:
         table = table.replace_schema_metadata({METADATA_KEY: json.dumps(metadata, sort_keys=True).encode()})
     with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd", row_group_size=max(len(rows), 1))
+        pq.write_table(table, tmp, compression="zstd", row_group_size=max(table.num_rows, 1))
 
 
 def read_metadata(path: str | Path) -> dict:

@@ -2,16 +2,12 @@
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
-from contextlib import nullcontext
-from functools import partial
 from pathlib import Path
-
-from tqdm import tqdm
 
 from holigrasp.catalogue.catalogue import Catalogue, Instance, sample_instances
 from holigrasp.io.capture_index import capture_row, object_row
 from holigrasp.io.mcap_capture import write_capture
+from holigrasp.parallel import parallel_map
 from holigrasp.params import RenderParams
 from holigrasp.sim.capture import simulate_capture
 
@@ -46,8 +42,5 @@ def render_dataset(
         for i in instances
         for v in range(params.views_per_instance)
     ]
-    with ProcessPoolExecutor(max_workers=params.workers) if params.workers > 1 else nullcontext() as pool:
-        mapper = partial(pool.map, chunksize=2) if pool is not None else map
-        rows = tqdm(mapper(_render_one, jobs), total=len(jobs), desc="render", unit="capture", disable=not progress)
-        captures = list(rows)
+    captures = parallel_map(_render_one, jobs, params.workers, "render", progress)
     return objects, captures

@@ -1,0 +1,94 @@
+"""Feature throughput on default-resolution captures, and where the time goes.
+
+Captures of eight categories are rendered and segmented with the default parameters, then
+every feature family is timed on each. The peer is open3d's ``compute_fpfh_feature`` at the
+three radii, the one step a user of Open3D would run anyway; the ratio says what the other
+families cost on top of it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from holigrasp.catalogue.catalogue import load_catalogue, sample_instances
+from holigrasp.features.codebook import assign_words, fit_codebook
+from holigrasp.features.colour import quantise_colours
+from holigrasp.features.gradients import gradient_features
+from holigrasp.features.hog import hog_blocks
+from holigrasp.features.image_region import object_region
+from holigrasp.features.material import train_material_classifier
+from holigrasp.features.shape import convex_hull_volume, fit_primitives
+from holigrasp.features.stack import Cloud, codebook_descriptors, fpfh_group, stack_features
+from holigrasp.features.surface import fpfh
+from holigrasp.params import load_params
+from holigrasp.perception.segmentation import segment_object
+from holigrasp.sim.capture import simulate_capture
+
+ROOT = Path(__file__).resolve().parents[1]
+CATEGORIES = ["mug", "water_bottle", "cereal_box", "hammer", "teapot", "ball", "spray_bottle", "frying_pan"]
+
+
+def run() -> dict:
+    params = load_params(ROOT / "params.yaml")
+    fp = params.features
+    catalogue = load_catalogue()
+    scenes = []
+    for instance in sample_instances(catalogue, params.render.seed, CATEGORIES)[: len(CATEGORIES)]:
+        capture = simulate_capture(instance, 0, catalogue, params.render)
+        obj = segment_object(capture.frame, params.segment, seed=0)
+        scenes.append((Cloud(obj.points, obj.normals, obj.pixels), capture.frame.rgb))
+    material, _ = train_material_classifier(
+        catalogue, fp.material.model_copy(update={"patches_per_material": 8}), fp.seed
+    )
+    pooled = defaultdict(list)
+    for cloud, rgb in scenes:
+        for name, d in codebook_descriptors(cloud, rgb, fp).items():
+            pooled[name].append(d[:: max(1, len(d) // 500)])
+    codebooks = {
+        n: fit_codebook(np.vstack(d), fp.hog_words if n == "hog" else fp.fpfh_words, fp.seed) for n, d in pooled.items()
+    }
+
+    times = defaultdict(list)
+
+    def timed(name, fn, *args):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        times[name].append(time.perf_counter() - t0)
+        return out
+
+    for cloud, rgb in scenes:
+        rng = np.random.default_rng(0)
+        timed("whole stacked vector", stack_features, cloud, rgb, fp, codebooks, material, rng)
+        for r in fp.fpfh_radii_m:
+            d = timed("FPFH, open3d (peer)", fpfh, cloud.points, cloud.normals, r, fp.fpfh_max_nn)
+            timed("FPFH word assignment", assign_words, d, codebooks[fpfh_group(r)])
+        timed("convex hull volume", convex_hull_volume, cloud.points)
+        timed("RANSAC primitives", fit_primitives, cloud.points, cloud.normals, fp.ransac_iterations,
+              fp.ransac_distance_m, fp.ransac_max_points, rng)  # fmt: skip
+        timed("intensity + gradient histograms", gradient_features, rgb, cloud.pixels, fp.histogram_bins,
+              fp.gradient_sigma_px, fp.gradient_max)  # fmt: skip
+        timed("colour quantisation (Alg. 4)", quantise_colours, rgb, cloud.pixels, fp.felzenszwalb_scale,
+              fp.felzenszwalb_sigma, fp.felzenszwalb_min_size)  # fmt: skip
+        region = object_region(cloud.pixels, rgb.shape[:2], margin=int(fp.material.sift_size_px))
+        timed("material: dense SIFT + Fisher vector + SVM", material.scores, region.crop(rgb), region.mask)
+        timed("HoG blocks", hog_blocks, rgb, cloud.pixels, fp.hog_cell_px)
+    per_capture = {k: float(np.sum(v)) / len(scenes) for k, v in times.items()}
+    whole = per_capture["whole stacked vector"]
+    peer = per_capture["FPFH, open3d (peer)"]
+    points = int(np.mean([len(c.points) for c, _ in scenes]))
+    rows = [
+        [name, 1000 * t, 100 * t / whole if name != "whole stacked vector" else 100.0]
+        for name, t in per_capture.items()
+    ]
+    return {
+        "title": f"Feature throughput ({len(scenes)} captures at 640x480, {points} points on average)",
+        "columns": ["step", "time per capture (ms)", "share of the whole (%)"],
+        "rows": rows,
+        "notes": f"Whole stacked vector: {1 / whole:.2f} captures per second per core. Ratio of the whole to the peer "
+        f"(open3d FPFH at {len(fp.fpfh_radii_m)} radii): {whole / peer:.2f}. The features stage runs "
+        f"{fp.workers} worker processes, plus the one-off fits of the codebooks and the material classifier.",
+    }

@@ -1,0 +1,35 @@
+"""Deterministic parallel map over independent items (captures), with a progress bar.
+
+Results come back in input order whatever the number of workers; every item draws its
+randomness from its own seed (:mod:`holigrasp.seeding`), so outputs do not depend on it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from typing import TypeVar
+
+from tqdm import tqdm
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: str, progress: bool = True) -> list[R]:
+    """``[fn(job) for job in jobs]`` in ``workers`` processes (in this process when ``workers`` is 1)."""
+    jobs = list(jobs)
+    bar = tqdm(total=len(jobs), desc=desc, unit="item", disable=not progress)
+    if workers <= 1:
+        results = []
+        for job in jobs:
+            results.append(fn(job))
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = []
+            for result in pool.map(fn, jobs, chunksize=2):
+                results.append(result)
+                bar.update()
+    bar.close()
+    return results

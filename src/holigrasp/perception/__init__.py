@@ -1,0 +1,1 @@
+"""Perception: depth to point clouds, support-plane removal, object segmentation."""

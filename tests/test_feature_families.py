@@ -1,0 +1,118 @@
+"""Feature families against independent computations on images and descriptors built for the test."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.special import logsumexp
+
+from holigrasp.features.codebook import assign_words, fit_codebook
+from holigrasp.features.colour import PALETTE, quantise_colours
+from holigrasp.features.gradients import derivative_magnitude, gradient_features
+from holigrasp.features.material import fisher_vector
+from holigrasp.features.stack import feature_groups, point_word_groups
+from holigrasp.params import load_params
+
+from conftest import ROOT
+
+pytestmark = pytest.mark.unit
+
+
+def all_pixels(h, w):
+    v, u = np.mgrid[0:h, 0:w]
+    return np.stack([u.ravel(), v.ravel()], 1)
+
+
+def test_gradient_magnitudes_of_polynomials():
+    """I = a x has |∇I| = a and no higher derivatives; I = b x² has second derivative 2b."""
+    x = np.tile(np.arange(64, dtype=float), (64, 1))
+    ramp = 0.01 * x
+    inner = (slice(16, 48), slice(16, 48))
+    assert derivative_magnitude(ramp, 1, 1.0)[inner] == pytest.approx(0.01, rel=1e-3)  # truncated Gaussian kernels
+    assert np.abs(derivative_magnitude(ramp, 2, 1.0)[inner]).max() < 1e-4  # sampled kernels: ~0.5% of |∇I|
+    parabola = 1e-3 * (x - 32) ** 2
+    assert derivative_magnitude(parabola, 2, 1.0)[inner] == pytest.approx(2e-3, rel=0.015)
+    assert np.abs(derivative_magnitude(parabola, 3, 1.0)[inner]).max() < 1e-4  # < 5% of the 2nd derivative
+
+
+def test_gradient_histograms_bin_every_point():
+    rgb = np.zeros((40, 40, 3), np.uint8)
+    rgb[:, 20:] = 255  # a vertical step edge
+    pixels = all_pixels(40, 40)
+    hists, bins = gradient_features(rgb, pixels, 11, 1.0, [0.25, 0.12, 0.08])
+    assert bins.shape == (1600, 4)
+    assert hists["intensity"][0] == pytest.approx(0.5) and hists["intensity"][10] == pytest.approx(0.5)
+    for name, h in hists.items():
+        assert h.sum() == pytest.approx(1.0), name
+    assert hists["gradient1"][0] > 0.8  # flat away from the edge
+    assert hists["gradient1"][10] > 0  # and saturated on it
+
+
+def test_colour_quantisation_winner_takes_all():
+    """Two uniform halves, red and blue, with sparse off-colour speckles: the speckles lose the vote."""
+    rgb = np.zeros((40, 40, 3), np.uint8)
+    rgb[:, :20] = PALETTE["red"]
+    rgb[:, 20:] = PALETTE["blue"]
+    rgb[5:40:9, 5:40:9] = PALETTE["yellow"]
+    hist, stats, words = quantise_colours(rgb, all_pixels(40, 40), scale=200.0, sigma=0.0, min_size=50)
+    names = list(PALETTE)
+    assert hist[names.index("red")] == pytest.approx(0.5) and hist[names.index("blue")] == pytest.approx(0.5)
+    assert stats[0] == pytest.approx(np.log(2))  # entropy of a 50/50 histogram
+    assert set(words) == {names.index("red"), names.index("blue")}
+
+
+def fisher_vector_loop(x, w, mu, var):
+    """The Fisher vector written out term by term (Perronnin et al. 2010, eq. 16-17)."""
+    t, (k, d) = len(x), mu.shape
+    log_p = np.array(
+        [
+            [np.log(w[j]) - 0.5 * np.sum(np.log(2 * np.pi * var[j]) + (xi - mu[j]) ** 2 / var[j]) for j in range(k)]
+            for xi in x
+        ]
+    )
+    gamma = np.exp(log_p - logsumexp(log_p, axis=1, keepdims=True))
+    g_mu = np.zeros((k, d))
+    g_sig = np.zeros((k, d))
+    for i in range(t):
+        for j in range(k):
+            z = (x[i] - mu[j]) / np.sqrt(var[j])
+            g_mu[j] += gamma[i, j] * z
+            g_sig[j] += gamma[i, j] * (z**2 - 1)
+    g_mu /= t * np.sqrt(w)[:, None]
+    g_sig /= t * np.sqrt(2 * w)[:, None]
+    fv = np.concatenate([g_mu.ravel(), g_sig.ravel()])
+    fv = np.sign(fv) * np.sqrt(np.abs(fv))
+    return fv / np.linalg.norm(fv)
+
+
+def test_fisher_vector_matches_the_written_out_formula():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(30, 4))
+    w = np.array([0.2, 0.5, 0.3])
+    mu = rng.normal(size=(3, 4))
+    var = rng.uniform(0.5, 2.0, (3, 4))
+    fv = fisher_vector(x, w, mu, var)
+    np.testing.assert_allclose(fv, fisher_vector_loop(x, w, mu, var), atol=1e-12)
+    assert np.linalg.norm(fv) == pytest.approx(1.0)
+    assert not fisher_vector(np.zeros((0, 4)), w, mu, var).any()
+
+
+def test_codebook_recovers_separated_clusters():
+    rng = np.random.default_rng(1)
+    centres = np.array([[0.0, 0.0], [5.0, 5.0], [-5.0, 5.0]])
+    data = np.vstack([c + rng.normal(0, 0.1, (100, 2)) for c in centres])
+    book = fit_codebook(data, 3, seed=0)
+    matched = np.array([np.min(np.linalg.norm(book - c, axis=1)) for c in centres])
+    assert matched.max() < 0.05
+    words = assign_words(data, book)
+    assert len(set(words[:100])) == 1 and len(set(words)) == 3
+    with pytest.raises(ValueError, match="needs at least 3 descriptors"):
+        fit_codebook(data[:2], 3, seed=0)
+
+
+def test_default_stacked_vector_has_234_columns():
+    params = load_params(ROOT / "params.yaml").features
+    groups = feature_groups(params)
+    assert sum(len(c) for c in groups.values()) == 234
+    assert set(point_word_groups(params)) <= set(groups)
+    assert [g for g in groups if g.startswith("fpfh")] == ["fpfh_1cm", "fpfh_3cm", "fpfh_5cm"]
