@@ -1,0 +1,122 @@
+"""RLMCA against finite differences, toy problems with known answers, and its error messages."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from scipy.optimize import approx_fprime
+from sklearn.datasets import load_iris
+from sklearn.preprocessing import StandardScaler
+
+from holigrasp.metric.rlmca import RLMCA, column_shrink, rlmca_knn, rlmca_loss_grad, smooth_hinge, target_neighbours
+
+pytestmark = pytest.mark.unit
+
+
+def problem(seed, n=36, dim=5, classes=3):
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, dim))
+    y = np.repeat(np.arange(classes), n // classes)
+    return X, y, rng
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("lam", [0.0, 2.5])
+@pytest.mark.parametrize("balanced", [False, True])
+@pytest.mark.parametrize("loss", ["smooth_hinge", "hinge"])
+def test_gradient_matches_finite_differences(seed, lam, balanced, loss):
+    X, y, rng = problem(seed)
+    y[:4] = 0  # unbalance the classes a little
+    targets = target_neighbours(X, y, 3)
+    impostors = y[:, None] != y[None, :]
+    weights = len(y) / np.bincount(y)[y] if balanced else np.ones(len(y))
+    L = rng.normal(size=(2, X.shape[1]))
+    args = (X, targets, impostors, weights, 0.7, lam, 2, loss)
+    analytic = rlmca_loss_grad(L.ravel(), *args)[1]
+    numeric = approx_fprime(L.ravel(), lambda flat: rlmca_loss_grad(flat, *args)[0], 1e-7)
+    assert np.linalg.norm(numeric - analytic) / np.linalg.norm(analytic) < 1e-5
+
+
+def test_loss_of_a_worked_example():
+    """Two points per class on a line, L = [1]: pulls and one violated margin by hand."""
+    X = np.array([[0.0], [1.0], [1.5], [3.0]])
+    y = np.array([0, 0, 1, 1])
+    targets = target_neighbours(X, y, 1)  # 0<->1, 2<->3
+    assert targets.ravel().tolist() == [1, 0, 3, 2]
+    value, _ = rlmca_loss_grad(np.array([1.0]), X, targets, y[:, None] != y[None, :], np.ones(4), 1.0, 0.0, 1)
+    d = lambda a, b: (X[a, 0] - X[b, 0]) ** 2  # noqa: E731
+    pull = d(0, 1) + d(1, 0) + d(2, 3) + d(3, 2)
+    margins = [d(i, j) - d(i, l) + 1 for i, j in ((0, 1), (1, 0), (2, 3), (3, 2)) for l in ((2, 3) if i < 2 else (0, 1))]
+    assert value == pytest.approx(pull + smooth_hinge(np.array(margins))[0].sum())
+
+
+def test_smooth_hinge_is_continuous_and_differentiable():
+    z = np.array([-1.0, 0.0, 0.5, 1.0 - 1e-9, 1.0, 2.0])
+    value, slope = smooth_hinge(z)
+    np.testing.assert_allclose(value, [0.0, 0.0, 0.125, 0.5, 0.5, 1.5], atol=1e-8)
+    np.testing.assert_allclose(slope, [0.0, 0.0, 0.5, 1.0, 1.0, 1.0], atol=1e-8)
+
+
+def test_column_shrink_is_the_group_lasso_prox():
+    L = np.array([[3.0, 0.1], [4.0, 0.0]])  # column norms 5 and 0.1
+    np.testing.assert_allclose(column_shrink(L, 1.0), [[2.4, 0.0], [3.2, 0.0]])
+
+
+def informative_and_noise(seed=0, n=120):
+    rng = np.random.default_rng(seed)
+    y = rng.integers(0, 2, n)
+    informative = np.c_[2.0 * y + rng.normal(0, 0.5, n), y + rng.normal(0, 0.5, n)]
+    X = np.c_[informative, rng.normal(size=(n, 8))]
+    return (X - X.mean(0)) / X.std(0), y
+
+
+def test_rlmca_zeroes_noise_columns_and_lmca_does_not():
+    X, y = informative_and_noise()
+    lmca = RLMCA(n_components=2, lam=0.0, random_state=0).fit(X, y)
+    rlmca = RLMCA(n_components=2, lam=5000.0, random_state=0).fit(X, y)
+    assert lmca.nonzero_columns()[2:].sum() == 8  # every noise column carries weight
+    assert rlmca.nonzero_columns()[2:].sum() == 0 and rlmca.nonzero_columns()[0]
+    assert (rlmca.column_magnitudes()[2:] == 0).all()  # exactly zero, not merely small
+    assert rlmca.converged_ and lmca.converged_
+
+
+def test_knn_pipeline_classifies_iris():
+    X, y = load_iris(return_X_y=True)
+    X = StandardScaler().fit_transform(X)
+    model = rlmca_knn(n_components=2, k=3, random_state=0).fit(X[::2], y[::2])
+    assert model.score(X[1::2], y[1::2]) > 0.9
+    assert model[0].transform(X).shape == (150, 2) and model[0].components_.shape == (2, 4)
+
+
+def test_balanced_weights_change_the_solution():
+    X, y = informative_and_noise()
+    y = (np.arange(len(y)) < 20).astype(int)  # 20 against 100
+    a = RLMCA(n_components=2, balanced=True, random_state=0).fit(X, y).components_
+    b = RLMCA(n_components=2, balanced=False, random_state=0).fit(X, y).components_
+    assert not np.allclose(a, b)
+
+
+def test_same_seed_same_transform():
+    X, y = informative_and_noise()
+    a = RLMCA(random_state=3).fit(X, y).components_
+    np.testing.assert_array_equal(a, RLMCA(random_state=3).fit(X, y).components_)
+
+
+@pytest.mark.parametrize(
+    "make, estimator, message",
+    [
+        (lambda X, y: (X, np.r_[np.zeros(len(y) - 3), np.ones(3)]), RLMCA(k=3),
+         "class 1.0 has 3 members; k=3 target neighbours need at least 4"),
+        (lambda X, y: (X, y), RLMCA(n_components=11), "n_components (11) cannot be greater than the number of features (10)"),
+        (lambda X, y: (np.where(np.eye(*X.shape, dtype=bool), np.nan, X), y), RLMCA(), "Input X contains NaN"),
+        (lambda X, y: (X, np.zeros(len(y))), RLMCA(), "at least two classes"),
+        (lambda X, y: (X, y), RLMCA(lam=-1.0), "The 'lam' parameter of RLMCA must be a float in the range [0.0, inf). Got -1.0"),
+        (lambda X, y: (X, y), RLMCA(init=np.zeros((2, 3))), "init has shape (2, 3); expected (3, 10)"),
+    ],
+)  # fmt: skip
+def test_clear_errors(make, estimator, message):
+    X, y = make(*informative_and_noise())
+    with pytest.raises(ValueError, match=re.escape(message)):
+        estimator.fit(X, y)
