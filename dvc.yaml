@@ -88,6 +88,34 @@ stages:
       - data/metrics/features.json:
           cache: false
 
+  affordances:
+    cmd: >-
+      python stages/affordances.py --params params.yaml
+      --features data/features/objects.parquet --objects data/raw/objects.parquet
+      --results data/affordances/results.parquet --transforms data/models/affordances/transforms.npz
+      --metrics data/metrics/affordances.json --no-progress
+    deps:
+      - stages/affordances.py
+      - stages/_common.py
+      - src/holigrasp/metric
+      - src/holigrasp/evaluation
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/io
+      - src/holigrasp/affordances.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/features/objects.parquet
+      - data/raw/objects.parquet
+    params:
+      - affordances
+    outs:
+      - data/affordances/results.parquet
+      - data/models/affordances/transforms.npz
+    metrics:
+      - data/metrics/affordances.json:
+          cache: false
+
   report:
     cmd: >-
       python stages/report.py --params params.yaml
@@ -95,6 +123,7 @@ stages:
       --quality data/interim/segment_quality.parquet --clouds data/interim/clouds
       --features data/features/objects.parquet --point-words data/features/point_words.parquet
       --features-metrics data/metrics/features.json
+      --affordance-results data/affordances/results.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
       - stages/report.py
@@ -112,6 +141,7 @@ stages:
       - data/features/objects.parquet
       - data/features/point_words.parquet
       - data/metrics/features.json
+      - data/affordances/results.parquet
     params:
       - report
     outs:

@@ -100,6 +100,23 @@ features:
     gmm_components: 16      # Fisher vector vocabulary (thesis: 256)
     svm_c: 1.0
 
+affordances:
+  seed: 13                  # splits and RLMCA's random initialisations
+  workers: 2                # processes over (affordance, split); the output does not depend on it
+  modes: [random, instance] # random 70/30 splits (thesis) and splits holding out whole object instances
+  splits: 25                # train/test splits per affordance and mode (thesis: 25)
+  test_size: 0.3
+  cv_folds: 5               # cross-validation inside each training part (thesis: 5)
+  k: 3                      # target neighbours and kNN neighbours (thesis: 3)
+  n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
+  c_grid: [0.5, 2.0]        # impostor weight c, cross-validated
+  lam_grid: [300.0, 3000.0] # column penalty lambda, cross-validated (the data terms sum over ~N*k pairs)
+  max_iter: 200             # final fit
+  max_iter_cv: 40           # cross-validation fits (cheaper, as the thesis's hinge-loss approximation)
+  tol: 1.0e-4               # relative objective change that stops the proximal gradient
+  pca_grid: [0, 2, 5, 10, 20]  # PCA dimensions tried for the kNN and SVM baselines (0 = no PCA)
+  svm_c: 1.0
+
 report:
   contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
   painted_captures: 6         # captures whose points are painted by feature words

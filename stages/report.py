@@ -11,6 +11,7 @@ from pathlib import Path
 
 from _common import run_stage
 from holigrasp.params import load_params
+from holigrasp.report.affordance_section import add_affordance_section
 from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
 from holigrasp.report.perception_section import add_features_section, add_segmentation_section
@@ -26,6 +27,7 @@ def main() -> None:
     parser.add_argument("--features", type=Path, required=True, help="data/features/objects.parquet")
     parser.add_argument("--point-words", type=Path, required=True, help="data/features/point_words.parquet")
     parser.add_argument("--features-metrics", type=Path, required=True, help="data/metrics/features.json")
+    parser.add_argument("--affordance-results", type=Path, required=True, help="data/affordances/results.parquet")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
     parser.add_argument("--markdown", type=Path, required=True, help="output: report Markdown")
     parser.add_argument("--figures", type=Path, required=True, help="output: figures directory (beside the HTML)")
@@ -39,6 +41,7 @@ def main() -> None:
     add_segmentation_section(report, args.quality)
     add_features_section(report, args.features, args.point_words, args.features_metrics, args.clouds, args.captures,
                          params.painted_captures, params.seed)  # fmt: skip
+    add_affordance_section(report, args.affordance_results)
     report.write(args.html, args.markdown)
 
 

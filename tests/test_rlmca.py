@@ -48,7 +48,9 @@ def test_loss_of_a_worked_example():
     value, _ = rlmca_loss_grad(np.array([1.0]), X, targets, y[:, None] != y[None, :], np.ones(4), 1.0, 0.0, 1)
     d = lambda a, b: (X[a, 0] - X[b, 0]) ** 2  # noqa: E731
     pull = d(0, 1) + d(1, 0) + d(2, 3) + d(3, 2)
-    margins = [d(i, j) - d(i, l) + 1 for i, j in ((0, 1), (1, 0), (2, 3), (3, 2)) for l in ((2, 3) if i < 2 else (0, 1))]
+    margins = [
+        d(i, j) - d(i, imp) + 1 for i, j in ((0, 1), (1, 0), (2, 3), (3, 2)) for imp in ((2, 3) if i < 2 else (0, 1))
+    ]
     assert value == pytest.approx(pull + smooth_hinge(np.array(margins))[0].sum())
 
 

@@ -24,6 +24,35 @@ THESIS_COUNTS: dict[str, tuple[int, int]] = {
 }  # fmt: skip
 
 
+# Thesis Table 0.9: F1 (accuracy %) of kNN, RLMCA and linear SVM, and RLMCA's share of non-zero columns.
+THESIS_TABLE_0_9: dict[str, dict[str, tuple[float, float]]] = {
+    "Containing": {"knn": (0.87, 87.6), "rlmca": (0.91, 91.9), "svm": (0.92, 93.0)},
+    "Cutting": {"knn": (0.36, 95.2), "rlmca": (0.43, 95.7), "svm": (0.22, 94.9)},
+    "Drinking": {"knn": (0.64, 90.4), "rlmca": (0.79, 94.1), "svm": (0.71, 91.6)},
+    "Eating From": {"knn": (0.67, 94.0), "rlmca": (0.6, 93.2), "svm": (0.59, 92.5)},
+    "Hammering": {"knn": (0.32, 92.3), "rlmca": (0.48, 93.0), "svm": (0.31, 92.9)},
+    "Handle Grasp": {"knn": (0.77, 91.4), "rlmca": (0.85, 94.0), "svm": (0.83, 92.8)},
+    "Hanging": {"knn": (0.37, 79.8), "rlmca": (0.49, 82.1), "svm": (0.07, 81.6)},
+    "Lifting Top": {"knn": (0.63, 77.3), "rlmca": (0.63, 79.0), "svm": (0.69, 80.0)},
+    "Loop Grasp": {"knn": (0.38, 87.0), "rlmca": (0.45, 86.6), "svm": (0.0, 87.6)},
+    "Opening": {"knn": (0.86, 87.1), "rlmca": (0.89, 90.0), "svm": (0.89, 90.4)},
+    "Playing": {"knn": (0.51, 96.0), "rlmca": (0.64, 96.4), "svm": (0.62, 96.2)},
+    "Pounding": {"knn": (0.68, 78.1), "rlmca": (0.78, 85.8), "svm": (0.75, 82.4)},
+    "Pouring": {"knn": (0.88, 84.4), "rlmca": (0.9, 87.9), "svm": (0.9, 87.6)},
+    "Putting": {"knn": (0.73, 88.8), "rlmca": (0.83, 92.6), "svm": (0.79, 90.2)},
+    "Rolling": {"knn": (0.79, 83.2), "rlmca": (0.78, 83.1), "svm": (0.78, 82.6)},
+    "Scraping": {"knn": (0.77, 93.4), "rlmca": (0.78, 93.6), "svm": (0.79, 93.4)},
+    "Shaking": {"knn": (0.86, 86.4), "rlmca": (0.9, 90.8), "svm": (0.91, 91.5)},
+    "Spraying": {"knn": (0.07, 96.3), "rlmca": (0.33, 96.4), "svm": (0.05, 96.2)},
+    "Squeezing": {"knn": (0.6, 73.0), "rlmca": (0.68, 78.5), "svm": (0.66, 76.4)},
+    "Squeezing Out": {"knn": (0.37, 95.8), "rlmca": (0.45, 95.5), "svm": (0.46, 95.8)},
+    "Stacking": {"knn": (0.78, 94.6), "rlmca": (0.81, 95.2), "svm": (0.72, 93.0)},
+    "Stirring": {"knn": (0.7, 92.5), "rlmca": (0.86, 96.0), "svm": (0.8, 94.1)},
+    "Tool": {"knn": (0.84, 94.1), "rlmca": (0.91, 96.5), "svm": (0.89, 95.7)},
+}  # fmt: skip
+THESIS_NONZERO_SHARE = 0.37  # Table 0.9, "Total" row
+
+
 def column_name(affordance: str) -> str:
     """Parquet column of an affordance label: ``"Handle Grasp"`` → ``"aff_handle_grasp"``."""
     return "aff_" + affordance.lower().replace(" ", "_")

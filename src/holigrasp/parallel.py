@@ -10,10 +10,16 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
 
+from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 T = TypeVar("T")
 R = TypeVar("R")
+
+
+def _single_threaded_worker() -> None:
+    """One BLAS / OpenMP thread per worker process: the workers already fill the cores."""
+    threadpool_limits(1)
 
 
 def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: str, progress: bool = True) -> list[R]:
@@ -26,7 +32,7 @@ def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: st
             results.append(fn(job))
             bar.update()
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_single_threaded_worker) as pool:
             results = []
             for result in pool.map(fn, jobs, chunksize=2):
                 results.append(result)

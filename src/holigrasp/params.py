@@ -193,6 +193,26 @@ class FeatureParams(_Section):
     material: MaterialParams
 
 
+class AffordanceParams(_Section):
+    """The ``affordances`` stage: RLMCA per affordance against kNN and linear SVM (thesis §4.f.2)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    modes: list[Literal["random", "instance"]] = Field(min_length=1)
+    splits: int = Field(ge=1, le=1000)
+    test_size: float = Field(gt=0.0, lt=1.0)
+    cv_folds: int = Field(ge=2, le=20)
+    k: int = Field(ge=1, le=50)
+    n_components: int = Field(ge=1)
+    c_grid: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=1)
+    lam_grid: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=1)
+    max_iter: int = Field(ge=1)
+    max_iter_cv: int = Field(ge=1)
+    tol: float = Field(gt=0.0)
+    pca_grid: list[Annotated[int, Field(ge=0, le=20)]] = Field(min_length=1)
+    svm_c: float = Field(gt=0.0)
+
+
 class ReportParams(_Section):
     """The ``report`` stage."""
 
@@ -207,6 +227,7 @@ class Params(_Section):
     render: RenderParams
     segment: SegmentParams
     features: FeatureParams
+    affordances: AffordanceParams
     report: ReportParams
 
 

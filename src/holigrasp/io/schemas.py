@@ -84,3 +84,22 @@ METADATA = {
     "affordance_columns": {column_name(a): a for a in AFFORDANCES},
     "units": {"length": "m", "angle": "deg", "time": "ns"},
 }
+
+# data/affordances/results.parquet: one row per affordance, split mode, split and method
+AFFORDANCE_RESULTS = pa.schema(
+    [
+        ("affordance", pa.string()),
+        ("mode", pa.string()),
+        ("split", pa.int32()),
+        ("method", pa.string()),
+        ("f1", pa.float64()),
+        ("accuracy", pa.float64()),
+        ("positives", pa.int32()),
+        ("negatives", pa.int32()),
+        ("nonzero_share", pa.float64()),
+        ("c", pa.float64()),
+        ("lam", pa.float64()),
+        ("pca_dim", pa.int32()),
+        ("cv_f1", pa.float64()),
+    ]  # fmt: skip
+)

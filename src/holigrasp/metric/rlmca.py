@@ -29,8 +29,9 @@ Choices where the thesis is ambiguous
   is below ``zero_tol`` times the largest one (:meth:`nonzero_columns`).
 
 The gradient is computed through N × N weight matrices: with ``A[i, j]`` the total weight of
-pair (i, j) in the objective, ``Σ A_ij (x_i − x_j)(x_i − x_j)ᵀ = Xᵀ (diag(A1 + Aᵀ1) − A − Aᵀ) X``,
-so one evaluation costs O(N²k + dND) whatever the number of active triplets.
+pair (i, j) in the objective, ``2L Σ A_ij (x_i − x_j)(x_i − x_j)ᵀ = 2 Zᵀ (diag(A1 + Aᵀ1) − A − Aᵀ) X``
+with ``Z = X Lᵀ``,
+so one evaluation costs O(kN² + dN² + dND) whatever the number of active triplets.
 """
 
 from __future__ import annotations
@@ -52,9 +53,9 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 def smooth_hinge(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """h(z) and h'(z) of the smooth hinge (module docstring)."""
-    value = np.where(z <= 0, 0.0, np.where(z < 1, 0.5 * z**2, z - 0.5))
     slope = np.clip(z, 0.0, 1.0)
-    return value, slope
+    # for z <= 0: 0; on (0, 1): z²/2; for z >= 1: z - 1/2  ==  slope * (z - slope / 2)
+    return slope * (z - 0.5 * slope), slope
 
 
 def hinge(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -75,10 +76,14 @@ def target_neighbours(X: np.ndarray, y: np.ndarray, k: int) -> np.ndarray:
     return np.argsort(dist, axis=1, kind="stable")[:, :k]
 
 
-def pair_matrix_gradient(X: np.ndarray, A: np.ndarray) -> np.ndarray:
-    """``Σ_ij A_ij (x_i − x_j)(x_i − x_j)ᵀ`` as ``Xᵀ S X`` (D × D), without forming the outer products."""
-    S = np.diag(A.sum(1) + A.sum(0)) - A - A.T
-    return X.T @ S @ X
+def pair_weighted_gradient(Z: np.ndarray, X: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """``2 L Σ_ij A_ij (x_i − x_j)(x_i − x_j)ᵀ`` as ``2 Zᵀ S X`` with Z = X Lᵀ (d × D).
+
+    S = diag(A1 + Aᵀ1) − A − Aᵀ, so the cost is O(dN² + dND): no D × D matrix, no outer product.
+    """
+    degree = A.sum(1) + A.sum(0)
+    ZS = (Z * degree[:, None]).T - Z.T @ A - Z.T @ A.T
+    return 2.0 * ZS @ X
 
 
 def rlmca_loss_grad(
@@ -108,18 +113,17 @@ def rlmca_loss_grad(
     d_target = dist[rows, targets]  # (N, k)
     pull = float((weights[:, None] * d_target).sum())
     A = np.zeros((n, n))
-    np.add.at(A, (np.repeat(np.arange(n), targets.shape[1]), targets.ravel()), np.repeat(weights, targets.shape[1]))
+    A[rows, targets] = weights[:, None]  # the k targets of a row are distinct: no repeated index pairs
     value = pull
     if c > 0:
-        margin = d_target[:, :, None] - dist[:, None, :] + 1.0  # (N, k, N): i, target j, impostor l
+        margin = d_target[:, :, None] - dist[:, None, :] + 1.0  # (N, k, N): i, target slot j, impostor l
+        margin *= impostor_mask[:, None, :]  # y_il: same-class l cost nothing (margin 0 => h = h' = 0)
         h, dh = LOSSES[loss](margin)
-        active = impostor_mask[:, None, :]
-        h = np.where(active, h, 0.0)
-        g = np.where(active, dh, 0.0) * (c * weights)[:, None, None]
-        value += c * float((weights[:, None, None] * h).sum())
-        np.add.at(A, (np.repeat(np.arange(n), targets.shape[1]), targets.ravel()), g.sum(2).ravel())
-        A -= g.sum(1)  # pairs (i, l)
-    grad = 2.0 * L @ pair_matrix_gradient(X, A)
+        value += c * float(weights @ h.sum(axis=(1, 2)))
+        coef = dh * (c * weights)[:, None, None]
+        A[rows, targets] += coef.sum(2)  # pairs (i, j)
+        A -= coef.sum(1)  # pairs (i, l)
+    grad = pair_weighted_gradient(Z, X, A)
     if lam > 0:
         norms = np.linalg.norm(L, axis=0)
         value += lam * float(norms.sum())
@@ -134,9 +138,7 @@ def column_shrink(L: np.ndarray, threshold: float) -> np.ndarray:
     return L * scale
 
 
-def proximal_gradient(
-    smooth, L0: np.ndarray, lam: float, max_iter: int, tol: float
-) -> tuple[np.ndarray, int, bool]:
+def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: float) -> tuple[np.ndarray, int, bool]:
     """FISTA with backtracking for ``f(L) + lam Σ‖L_m‖``; ``smooth(flat) -> (f, ∇f)``.
 
     Stops when the objective changes by less than ``tol`` (relative) between iterations.
@@ -156,12 +158,13 @@ def proximal_gradient(
         while True:  # backtracking: the quadratic model must bound f at the new point
             candidate = column_shrink(momentum - step * g_y, step * lam)
             diff = candidate - momentum
-            if smooth(candidate.ravel())[0] <= f_y + (g_y * diff).sum() + (diff**2).sum() / (2 * step) + 1e-12:
+            f_candidate = smooth(candidate.ravel())[0]
+            if f_candidate <= f_y + (g_y * diff).sum() + (diff**2).sum() / (2 * step) + 1e-12:
                 break
             step *= 0.5
         t_next = 0.5 * (1 + np.sqrt(1 + 4 * t_k**2))
         momentum = candidate + ((t_k - 1) / t_next) * (candidate - L)
-        current = objective(candidate)
+        current = f_candidate + lam * np.linalg.norm(candidate, axis=0).sum()
         if current > previous:  # restart the momentum when the objective goes up
             momentum, t_next = candidate.copy(), 1.0
         L, t_k = candidate, t_next
@@ -254,7 +257,9 @@ class RLMCA(TransformerMixin, BaseEstimator):
         if small:
             cls, cnt = small[0]
             label = cls.item() if isinstance(cls, np.generic) else cls
-            raise ValueError(f"class {label!r} has {cnt} members; k={self.k} target neighbours need at least {self.k + 1}")
+            raise ValueError(
+                f"class {label!r} has {cnt} members; k={self.k} target neighbours need at least {self.k + 1}"
+            )
         rng = check_random_state(self.random_state)
         targets = target_neighbours(X, y_idx, self.k)
         impostors = y_idx[:, None] != y_idx[None, :]
@@ -271,9 +276,13 @@ class RLMCA(TransformerMixin, BaseEstimator):
             )
             message = "relative objective change above tol"
         self.components_ = L.reshape(d, dim)
-        self.loss_ = float(rlmca_loss_grad(L.ravel(), X, targets, impostors, weights, float(self.c), float(self.lam), d, self.loss)[0])
+        self.loss_ = float(
+            rlmca_loss_grad(L.ravel(), X, targets, impostors, weights, float(self.c), float(self.lam), d, self.loss)[0]
+        )
         if not self.converged_:
-            warnings.warn(f"RLMCA did not converge in {self.max_iter} iterations: {message}", ConvergenceWarning, stacklevel=2)
+            warnings.warn(
+                f"RLMCA did not converge in {self.max_iter} iterations: {message}", ConvergenceWarning, stacklevel=2
+            )
         self.classes_ = classes
         return self
 
@@ -291,7 +300,9 @@ class RLMCA(TransformerMixin, BaseEstimator):
     def nonzero_columns(self) -> np.ndarray:
         """(D,) bool: columns whose norm is at least ``zero_tol`` times the largest."""
         magnitudes = self.column_magnitudes()
-        return magnitudes >= self.zero_tol * magnitudes.max() if magnitudes.max() > 0 else np.zeros_like(magnitudes, bool)
+        return (
+            magnitudes >= self.zero_tol * magnitudes.max() if magnitudes.max() > 0 else np.zeros_like(magnitudes, bool)
+        )
 
 
 def rlmca_knn(**params) -> Pipeline:

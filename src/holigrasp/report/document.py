@@ -8,6 +8,7 @@ unchanged input gives unchanged files.
 from __future__ import annotations
 
 import html
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -92,7 +93,7 @@ class Report:
                 if caption:
                     out.append(f"<caption>{esc(caption)}</caption>")
                 out.append("<tr>" + "".join(f"<th>{esc(c)}</th>" for c in columns) + "</tr>")
-                out += ["<tr>" + "".join(f"<td>{esc(v)}</td>" for v in row) + "</tr>" for row in rows]
+                out += ["<tr>" + "".join(f"<td>{_bold(esc(v))}</td>" for v in row) + "</tr>" for row in rows]
                 out.append("</table>")
             elif kind == "figure":
                 src, caption = body
@@ -106,6 +107,11 @@ class Report:
         for path, content in ((html_path, self.html()), (markdown_path, self.markdown())):
             with atomic_path(path) as tmp:
                 tmp.write_text(content, encoding="utf-8")
+
+
+def _bold(text: str) -> str:
+    """Markdown ``**x**`` → HTML ``<b>x</b>`` (tables mark their best values so)."""
+    return re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", text)
 
 
 def _cell(value: object) -> str:

@@ -1,0 +1,63 @@
+"""Report section: per-affordance detection, a Table 0.9-style table per split mode."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from holigrasp.affordances import AFFORDANCES, THESIS_NONZERO_SHARE, THESIS_TABLE_0_9
+from holigrasp.report.document import Report
+
+METHODS = ("knn", "rlmca", "svm")
+MODE_TITLES = {
+    "random": "random 70/30 splits over captures (the thesis protocol)",
+    "instance": "70/30 splits holding out whole object instances",
+}
+
+
+def _cell(f1: float, accuracy: float, best: bool) -> str:
+    text = f"{f1:.2f} ({100 * accuracy:.1f})"
+    return f"**{text}**" if best else text
+
+
+def affordance_table(results: pd.DataFrame) -> list[list[str]]:
+    """Rows: affordance (pos, neg), kNN, RLMCA, % non-zero columns, SVM, thesis RLMCA; the best F1 in bold."""
+    means = results.groupby(["affordance", "method"])[["f1", "accuracy", "nonzero_share"]].mean()
+    counts = results.groupby("affordance")[["positives", "negatives"]].first()
+    rows = []
+    for affordance in [a for a in AFFORDANCES if a in counts.index]:
+        scores = {m: means.loc[(affordance, m)] for m in METHODS}
+        best = max(s.f1 for s in scores.values())
+        pos, neg = counts.loc[affordance]
+        thesis_f1, thesis_acc = THESIS_TABLE_0_9[affordance]["rlmca"]
+        rows.append([f"{affordance} ({pos},{neg})", _cell(scores["knn"].f1, scores["knn"].accuracy, scores["knn"].f1 == best),
+                     _cell(scores["rlmca"].f1, scores["rlmca"].accuracy, scores["rlmca"].f1 == best),
+                     f"{100 * scores['rlmca'].nonzero_share:.0f}%",
+                     _cell(scores["svm"].f1, scores["svm"].accuracy, scores["svm"].f1 == best),
+                     f"{thesis_f1:.2f} ({thesis_acc:.1f})"])  # fmt: skip
+    total = results.groupby("method")[["f1", "accuracy", "nonzero_share"]].mean()
+    best = total.f1.max()
+    thesis_total = pd.DataFrame(THESIS_TABLE_0_9).T["rlmca"].apply(pd.Series).mean()
+    rows.append(["Total", *[_cell(total.loc[m].f1, total.loc[m].accuracy, total.loc[m].f1 == best) for m in ("knn", "rlmca")],
+                 f"{100 * total.loc['rlmca'].nonzero_share:.0f}%", _cell(total.loc["svm"].f1, total.loc["svm"].accuracy,
+                 total.loc["svm"].f1 == best), f"{thesis_total[0]:.2f} ({thesis_total[1]:.1f})"])  # fmt: skip
+    return rows
+
+
+def add_affordance_section(report: Report, results_path: Path) -> None:
+    results = pd.read_parquet(results_path)
+    report.heading("Affordance detection")
+    report.text(
+        "Per affordance, a binary problem: RLMCA (d = 3, k = 3, c and λ cross-validated, the best cross-validation "
+        "transform as the starting point of the final fit) with a kNN classifier on top, against kNN and a linear SVM "
+        f"with a cross-validated PCA dimension (0–20). Cells: mean F1 (accuracy %) over {results.split.nunique()} "
+        "splits; the best F1 of a row in bold; % = RLMCA's mean share of non-zero columns of L "
+        f"(thesis: {THESIS_NONZERO_SHARE:.0%}). The last column is RLMCA's row of thesis Table 0.9 (real Kinect data, "
+        "265 captures), for orientation only: the objects, labels and sensor differ."
+    )
+    for mode, frame in results.groupby("mode", sort=False):
+        report.heading(f"Table 0.9, {MODE_TITLES.get(mode, mode)}", 3)
+        report.table(
+            ["Affordance (pos,neg)", "kNN", "RLMCA", "% non-zero", "SVM", "thesis RLMCA"], affordance_table(frame)
+        )

@@ -1,0 +1,75 @@
+"""The evaluation protocol: splits, cross-validated RLMCA and baselines on problems with known answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from holigrasp.evaluation.protocol import ProtocolSettings, evaluate_baseline, evaluate_rlmca, splits
+
+pytestmark = pytest.mark.unit
+SETTINGS = ProtocolSettings(k=3, n_components=2, c_grid=(1.0,), lam_grid=(0.0, 300.0), cv_folds=3, max_iter=60,
+                            max_iter_cv=20, tol=1e-4, pca_grid=(0, 2), svm_c=1.0)  # fmt: skip
+
+
+def grouped_problem(seed=0, objects=30, views=3, noise_dims=6):
+    """Objects with ``views`` captures each; the label is a threshold on one informative feature of the object."""
+    rng = np.random.default_rng(seed)
+    centre = rng.normal(size=objects)
+    label = (centre > 0.3).astype(int)
+    groups = np.repeat([f"obj{i:02d}" for i in range(objects)], views)
+    y = np.repeat(label, views)
+    signal = np.repeat(centre, views) + rng.normal(0, 0.1, len(y))
+    X = np.c_[signal + 2.0 * y, rng.normal(size=(len(y), noise_dims))]
+    return X, y, groups
+
+
+def test_random_splits_are_stratified_and_disjoint():
+    X, y, groups = grouped_problem()
+    out = splits(y, groups, "random", 5, 0.3, seed=1)
+    assert len(out) == 5
+    for train, test in out:
+        assert not set(train) & set(test) and len(train) + len(test) == len(y)
+        assert abs(y[test].mean() - y.mean()) < 0.1
+    assert [t.tolist() for t, _ in out] == [t.tolist() for t, _ in splits(y, groups, "random", 5, 0.3, seed=1)]
+
+
+def test_instance_splits_hold_out_whole_objects():
+    X, y, groups = grouped_problem()
+    for train, test in splits(y, groups, "instance", 5, 0.3, seed=2):
+        assert not set(groups[train]) & set(groups[test])
+        assert 0 < y[test].sum() < len(test)
+
+
+def test_unknown_split_mode():
+    X, y, groups = grouped_problem()
+    with pytest.raises(ValueError, match="split mode 'views' is not one of random, instance"):
+        splits(y, groups, "views", 1, 0.3, 0)
+
+
+@pytest.mark.parametrize("grouped", [False, True])
+def test_rlmca_protocol_learns_the_informative_feature(grouped):
+    X, y, groups = grouped_problem()
+    train, test = splits(y, groups, "instance" if grouped else "random", 1, 0.3, seed=3)[0]
+    result = evaluate_rlmca(X, y, train, test, groups, SETTINGS, grouped, seed=0)
+    assert result["f1"] > 0.9 and result["accuracy"] > 0.9
+    assert result["lam"] in SETTINGS.lam_grid and result["components"].shape == (2, X.shape[1])
+    magnitudes = np.linalg.norm(result["components"], axis=0)
+    assert magnitudes.argmax() == 0
+
+
+@pytest.mark.parametrize("kind, floor", [("knn", 0.7), ("svm", 0.85)])  # kNN suffers from the 6 noise dimensions
+def test_baselines(kind, floor):
+    X, y, groups = grouped_problem()
+    train, test = splits(y, groups, "random", 1, 0.3, seed=4)[0]
+    result = evaluate_baseline(X, y, train, test, groups, kind, SETTINGS, False, seed=0)
+    assert result["f1"] > floor and result["pca_dim"] in SETTINGS.pca_grid
+
+
+def test_too_few_positives_is_a_clear_error():
+    X, y, groups = grouped_problem()
+    y = np.zeros_like(y)
+    y[:5] = 1
+    train, test = np.arange(3, len(y)), np.arange(3)
+    with pytest.raises(ValueError, match="the training part has 2 positives .* needs at least 4 of each"):
+        evaluate_rlmca(X, y, train, test, groups, SETTINGS, False, seed=0)
