@@ -34,6 +34,7 @@ test: system-libs $(STAMP)
 	$(PY) -m pytest -q
 
 bench: system-libs $(STAMP)
+	$(PY) -m pip install -q --no-deps "metric-learn==0.7.0"
 	$(PY) benchmarks/run.py --out BENCHMARKS.md
 
 report: system-libs $(STAMP)

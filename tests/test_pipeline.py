@@ -23,7 +23,13 @@ def dvc(cwd: Path, *args: str) -> str:
     return result.stdout
 
 
-def test_dvc_repro_builds_the_report_and_then_is_up_to_date(tmp_path):
+def test_dvc_repro_runs_the_wired_stages_and_then_is_up_to_date(tmp_path):
+    """render → segment → features through DVC on the tiny profile.
+
+    The tiny data (4 captures) is too small for the affordances stage, which needs k + 1
+    positives and negatives of every affordance in each training part; that stage and the
+    report are tested on their own (test_affordance_stage.py, test_report_stage.py).
+    """
     work = tmp_path / "project"
     work.mkdir()
     for name in ("dvc.yaml", "stages", "src", "data/external"):
@@ -35,8 +41,10 @@ def test_dvc_repro_builds_the_report_and_then_is_up_to_date(tmp_path):
             shutil.copy(source, work / name)
     shutil.copy(TEST_PARAMS, work / "params.yaml")
     dvc(work, "init", "--no-scm", "-q")
-    dvc(work, "repro")
-    assert (work / "reports" / "index.html").is_file()
+    dvc(work, "repro", "features")
     assert len(list((work / "data" / "raw" / "captures").glob("*.mcap"))) == 4
-    assert "render.json" in dvc(work, "metrics", "show")
-    assert "didn't change" in dvc(work, "repro") or "up to date" in dvc(work, "status")
+    assert (work / "data" / "features" / "objects.parquet").is_file()
+    metrics = dvc(work, "metrics", "show")
+    assert "render.json" in metrics and "segment.json" in metrics and "features.json" in metrics
+    again = dvc(work, "repro", "features")
+    assert again.count("didn't change") == 3

@@ -1,0 +1,87 @@
+"""Metric learning on the default affordance features: one RLMCA fit against LMNN and NCA.
+
+Same data in one run: the stacked features of ``data/features/objects.parquet`` (run
+``make repro`` first), the Pouring labels, one stratified 70/30 split, standardised; every
+method projects to d = 3 and a 3-NN classifier scores the test part. Peers: metric-learn's
+LMNN (0.7.0, through :mod:`holigrasp.metric.compat`) and scikit-learn's
+NeighborhoodComponentsAnalysis. Then the protocol of one affordance (25 random splits with
+5-fold cross-validation over the c × λ grid and the two baselines) is timed, and the whole
+per-affordance protocol (23 affordances, both split modes) extrapolated from it.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from sklearn.metrics import f1_score
+from sklearn.model_selection import train_test_split
+from sklearn.neighbors import KNeighborsClassifier, NeighborhoodComponentsAnalysis
+from sklearn.preprocessing import StandardScaler
+
+from holigrasp.affordances import AFFORDANCES
+from holigrasp.evaluation.protocol import ProtocolSettings, evaluate_baseline, evaluate_rlmca, splits
+from holigrasp.features.stack import read_feature_groups
+from holigrasp.metric import RLMCA
+from holigrasp.metric.compat import import_metric_learn
+from holigrasp.params import load_params
+
+ROOT = Path(__file__).resolve().parents[1]
+FEATURES = ROOT / "data" / "features" / "objects.parquet"
+OBJECTS = ROOT / "data" / "raw" / "objects.parquet"
+
+
+def run() -> dict:
+    if not FEATURES.exists():
+        raise SystemExit(f"{FEATURES} is missing: run `make repro` before `make bench`")
+    params = load_params(ROOT / "params.yaml").affordances
+    features = pd.read_parquet(FEATURES)
+    columns = [c for cols in read_feature_groups(FEATURES).values() for c in cols]
+    labels = pd.read_parquet(OBJECTS).set_index("object_id")
+    X = features[columns].to_numpy()
+    groups = features.object_id.to_numpy()
+    y = labels.loc[groups, "aff_pouring"].to_numpy().astype(int)
+    Xa, Xb, ya, yb = train_test_split(X, y, test_size=0.3, stratify=y, random_state=0)
+    scaler = StandardScaler().fit(Xa)
+    Xa, Xb = scaler.transform(Xa), scaler.transform(Xb)
+    ml = import_metric_learn()
+    methods = {
+        "RLMCA (holigrasp, c=1, λ=300)": RLMCA(n_components=3, k=3, c=1.0, lam=300.0, max_iter=params.max_iter, random_state=0),
+        "LMNN (metric-learn 0.7, peer)": ml.LMNN(n_components=3, n_neighbors=3, random_state=0),
+        "NCA (scikit-learn, peer)": NeighborhoodComponentsAnalysis(n_components=3, random_state=0),
+    }
+    rows, seconds = [], {}
+    for name, model in methods.items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            model.fit(Xa, ya)
+            seconds[name] = time.perf_counter() - t0
+        knn = KNeighborsClassifier(3).fit(model.transform(Xa), ya)
+        pred = knn.predict(model.transform(Xb))
+        rows.append([name, seconds[name], None, float(f1_score(yb, pred)), float((pred == yb).mean())])
+    ours = seconds["RLMCA (holigrasp, c=1, λ=300)"]
+    for row in rows:
+        row[2] = row[1] / ours
+
+    settings = ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_grid), params.cv_folds,
+                                params.max_iter, params.max_iter_cv, params.tol, tuple(params.pca_grid), params.svm_c)  # fmt: skip
+    t0 = time.perf_counter()
+    for train, test in splits(y, groups, "random", params.splits, params.test_size, seed=0):
+        evaluate_rlmca(X, y, train, test, groups, settings, False, seed=0)
+        for kind in ("knn", "svm"):
+            evaluate_baseline(X, y, train, test, groups, kind, settings, False, seed=0)
+    one = time.perf_counter() - t0
+    whole = one * len(AFFORDANCES) * len(params.modes) / params.workers
+    rows.append([f"protocol, Pouring: {params.splits} splits x CV grid, 1 process", one, None, None, None])
+    return {
+        "title": f"Metric learning on the affordance features (N={len(X)}, D={X.shape[1]}, d=3)",
+        "columns": ["what", "seconds", "time / RLMCA", "test F1", "test accuracy"],
+        "rows": rows,
+        "notes": f"Whole per-affordance protocol extrapolated from the Pouring run: {whole / 60:.1f} min for "
+        f"{len(AFFORDANCES)} affordances x {len(params.modes)} split modes on {params.workers} processes "
+        "(target: under 10 minutes for the random-split protocol).",
+    }
