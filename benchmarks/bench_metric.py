@@ -15,7 +15,6 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 from sklearn.metrics import f1_score
 from sklearn.model_selection import train_test_split
@@ -49,7 +48,9 @@ def run() -> dict:
     Xa, Xb = scaler.transform(Xa), scaler.transform(Xb)
     ml = import_metric_learn()
     methods = {
-        "RLMCA (holigrasp, c=1, λ=300)": RLMCA(n_components=3, k=3, c=1.0, lam=300.0, max_iter=params.max_iter, random_state=0),
+        "RLMCA (holigrasp, c=1, λ=300)": RLMCA(
+            n_components=3, k=3, c=1.0, lam=300.0, max_iter=params.max_iter, random_state=0
+        ),
         "LMNN (metric-learn 0.7, peer)": ml.LMNN(n_components=3, n_neighbors=3, random_state=0),
         "NCA (scikit-learn, peer)": NeighborhoodComponentsAnalysis(n_components=3, random_state=0),
     }
