@@ -14,10 +14,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_features  # noqa: E402
+import bench_metric  # noqa: E402
 
 import bench_render  # noqa: E402
 
-BENCHMARKS = [bench_render, bench_features]
+BENCHMARKS = [bench_render, bench_features, bench_metric]
 
 
 def _fmt(value: object) -> str:
