@@ -132,6 +132,7 @@ stages:
       - src/holigrasp/io
       - src/holigrasp/affordances.py
       - src/holigrasp/features/colour.py
+      - src/holigrasp/features/stack.py
       - src/holigrasp/perception/clouds.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
