@@ -116,6 +116,31 @@ stages:
       - data/metrics/affordances.json:
           cache: false
 
+  uci_metric:
+    cmd: >-
+      python stages/uci_metric.py --params params.yaml
+      --results data/uci/results.parquet
+      --metrics data/metrics/uci_metric.json --balancing data/metrics/uci_balancing.json --no-progress
+    deps:
+      - stages/uci_metric.py
+      - stages/_common.py
+      - src/holigrasp/metric
+      - src/holigrasp/evaluation
+      - src/holigrasp/datasets
+      - src/holigrasp/io
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+    params:
+      - uci
+    outs:
+      - data/uci/results.parquet
+    metrics:
+      - data/metrics/uci_metric.json:
+          cache: false
+      - data/metrics/uci_balancing.json:
+          cache: false
+
   report:
     cmd: >-
       python stages/report.py --params params.yaml
@@ -123,7 +148,7 @@ stages:
       --quality data/interim/segment_quality.parquet --clouds data/interim/clouds
       --features data/features/objects.parquet --point-words data/features/point_words.parquet
       --features-metrics data/metrics/features.json
-      --affordance-results data/affordances/results.parquet
+      --affordance-results data/affordances/results.parquet --uci-results data/uci/results.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
       - stages/report.py
@@ -134,6 +159,8 @@ stages:
       - src/holigrasp/features/colour.py
       - src/holigrasp/features/stack.py
       - src/holigrasp/perception/clouds.py
+      - src/holigrasp/datasets
+      - src/holigrasp/evaluation/uci_protocol.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
       - data/raw/captures
@@ -143,6 +170,7 @@ stages:
       - data/features/point_words.parquet
       - data/metrics/features.json
       - data/affordances/results.parquet
+      - data/uci/results.parquet
     params:
       - report
     outs:

@@ -117,6 +117,30 @@ affordances:
   pca_grid: [0, 2, 5, 10, 20]  # PCA dimensions tried for the kNN and SVM baselines (0 = no PCA)
   svm_c: 1.0
 
+uci:
+  seed: 17                  # splits, the class kept in the one-vs-rest check, initial transforms
+  workers: 2                # processes over (dataset, split); the output does not depend on it
+  datasets: [iris, wine, vowel, balance]  # Tables 0.1-0.4 of the thesis
+  splits: 50                # random stratified 70/30 splits per dataset (thesis: 50)
+  test_size: 0.3
+  cv_folds: 3               # cross-validation inside each training part (thesis: 3)
+  k: 3                      # target neighbours and kNN neighbours (thesis: 3)
+  c_grid: [0.5, 2.0]        # impostor weight c, cross-validated for LMCA and LMCA-OD (RLMCA uses LMCA's)
+  dim_fractions: [0.25, 0.5, 0.75, 1.0]  # projection dimensions ceil(f * D) tried for LMCA and RLMCA
+  lam_per_pair_grid: [0.3, 1.0, 3.0]     # RLMCA lambda per weighted target pair: lambda = value * k * sum_i w_i
+  mu: 0.5                   # LMNN impostor weight (thesis Alg. 1)
+  max_iter: 300             # final fits (LMNN: 5x)
+  max_iter_cv: 40           # cross-validation fits
+  tol: 1.0e-5               # LMCA gradient / RLMCA relative-objective tolerance
+  zero_tol: 1.0e-3          # a column of L is zero below this fraction of the largest column norm
+
+similarity:
+  mode: random              # which split mode's learned transforms are analysed
+  covariance: ledoit_wolf   # shrinkage of the magnitude covariance (25 samples in 234 dimensions): ledoit_wolf | oas
+  neighbours: 3             # nearest affordances by KL divergence (thesis Table 0.10: 3)
+  painted_per_affordance: 3 # positive captures painted by feature importance (eq. 44)
+  seed: 5                   # which positive captures are painted
+
 report:
   contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
   painted_captures: 6         # captures whose points are painted by feature words

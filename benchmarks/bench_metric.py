@@ -4,7 +4,8 @@ Same data in one run: the stacked features of ``data/features/objects.parquet`` 
 ``make repro`` first), the Pouring labels, one stratified 70/30 split, standardised; every
 method projects to d = 3 and a 3-NN classifier scores the test part. Peers: metric-learn's
 LMNN (0.7.0, through :mod:`holigrasp.metric.compat`) and scikit-learn's
-NeighborhoodComponentsAnalysis. Then the protocol of one affordance (25 random splits with
+NeighborhoodComponentsAnalysis; beside them our LMNN and Diag-LMNN (thesis Alg. 1, the full D × D
+metric, which is why they are not in the per-affordance protocol: 1150 fits would take hours). Then the protocol of one affordance (25 random splits with
 5-fold cross-validation over the c × λ grid and the two baselines) is timed, and the whole
 per-affordance protocol (23 affordances, both split modes) extrapolated from it.
 """
@@ -26,6 +27,7 @@ from holigrasp.evaluation.protocol import ProtocolSettings, evaluate_baseline, e
 from holigrasp.features.stack import read_feature_groups
 from holigrasp.metric import RLMCA
 from holigrasp.metric.compat import import_metric_learn
+from holigrasp.metric.lmnn import LMNN
 from holigrasp.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,6 +54,8 @@ def run() -> dict:
             n_components=3, k=3, c=1.0, lam=300.0, max_iter=params.max_iter, random_state=0
         ),
         "LMNN (metric-learn 0.7, peer)": ml.LMNN(n_components=3, n_neighbors=3, random_state=0),
+        "LMNN (holigrasp Alg. 1, d=D)": LMNN(k=3),
+        "Diag-LMNN (holigrasp Alg. 1, d=D)": LMNN(k=3, diagonal=True),
         "NCA (scikit-learn, peer)": NeighborhoodComponentsAnalysis(n_components=3, random_state=0),
     }
     rows, seconds = [], {}

@@ -15,6 +15,7 @@ from holigrasp.report.affordance_section import add_affordance_section
 from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
 from holigrasp.report.perception_section import add_features_section, add_segmentation_section
+from holigrasp.report.uci_section import add_uci_section
 
 
 def main() -> None:
@@ -28,6 +29,7 @@ def main() -> None:
     parser.add_argument("--point-words", type=Path, required=True, help="data/features/point_words.parquet")
     parser.add_argument("--features-metrics", type=Path, required=True, help="data/metrics/features.json")
     parser.add_argument("--affordance-results", type=Path, required=True, help="data/affordances/results.parquet")
+    parser.add_argument("--uci-results", type=Path, required=True, help="data/uci/results.parquet")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
     parser.add_argument("--markdown", type=Path, required=True, help="output: report Markdown")
     parser.add_argument("--figures", type=Path, required=True, help="output: figures directory (beside the HTML)")
@@ -42,6 +44,7 @@ def main() -> None:
     add_features_section(report, args.features, args.point_words, args.features_metrics, args.clouds, args.captures,
                          params.painted_captures, params.seed)  # fmt: skip
     add_affordance_section(report, args.affordance_results)
+    add_uci_section(report, args.uci_results)
     report.write(args.html, args.markdown)
 
 

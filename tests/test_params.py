@@ -65,6 +65,8 @@ def test_missing_key_is_named(raw):
         (lambda r: r["render"]["camera"].update(near_m=7.0), "near_m (7.0) must be below far_m"),
         (lambda r: r["render"]["camera"].update(elevation_deg={"low": 10.0, "high": 95.0}), "between 0 and 90"),
         (lambda r: r["render"].update(source="kinect"), "render.source = 'kinect'"),
+        (lambda r: r["uci"].update(dim_fractions=[0.5, 1.5]), "uci.dim_fractions.1 = 1.5: must be <= 1.0"),
+        (lambda r: r["uci"].update(datasets=["iris", "glass"]), "uci.datasets.1 = 'glass'"),
     ],
 )
 def test_cross_field_checks(raw, edit, expected):

@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 
 from holigrasp.affordances import AFFORDANCES
+from holigrasp.evaluation.uci_protocol import BALANCING, METHODS
 from holigrasp.io.schemas import AFFORDANCE_RESULTS as RESULTS
+from holigrasp.io.schemas import UCI_RESULTS
 from holigrasp.io.tables import write_table
+from holigrasp.report.uci_section import accuracy_table
 
 from conftest import TEST_PARAMS, run_stage
 
@@ -27,19 +30,44 @@ def affordance_results(path):
     return path
 
 
+def uci_results(path):
+    """A results table of the ``uci_metric`` stage's schema: accuracy 0.9 + 0.01 * method index, two splits."""
+    rows = []
+    for dataset in ("iris", "balance"):
+        for split in range(2):
+            for i, m in enumerate(METHODS):
+                rows.append({**dict.fromkeys(UCI_RESULTS.names), "dataset": dataset, "split": split, "check": "methods",
+                             "method": m, "accuracy": 0.9 + 0.01 * i + 0.02 * split, "dimension": 4, "zero_columns": i})  # fmt: skip
+            for v in BALANCING:
+                rows.append({**dict.fromkeys(UCI_RESULTS.names), "dataset": dataset, "split": split, "check": "balancing",
+                             "method": v, "kept_class": "1", "f1": 0.5, "accuracy": 0.8, "dimension": 2, "zero_columns": 0})  # fmt: skip
+    write_table(path, rows, UCI_RESULTS)
+    return path
+
+
+def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
+    import pandas as pd
+
+    columns, rows = accuracy_table(pd.read_parquet(uci_results(tmp_path / "uci.parquet")))
+    assert columns[:3] == ["Method", "iris ours", "iris thesis"]
+    assert rows[0][:3] == ["LMCA", "91.0 ± 1.0", "96.0 ± 2.5"]  # splits 0.90 and 0.92
+    assert rows[-1][1] == "**95.0 ± 1.0**"  # Diag-LMNN has the best made-up mean
+
+
 def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
     reports = tmp_path / "reports"
     results = affordance_results(tmp_path / "results.parquet")
+    uci = uci_results(tmp_path / "uci.parquet")
     run_stage(
         "report.py", "--params", TEST_PARAMS, "--objects", rendered / "objects.parquet",
         "--captures", rendered / "captures.parquet", "--quality", segmented / "segment_quality.parquet",
         "--clouds", segmented / "clouds", "--features", featurised / "objects.parquet",
         "--point-words", featurised / "point_words.parquet", "--features-metrics", featurised / "features.json",
-        "--affordance-results", results, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
+        "--affordance-results", results, "--uci-results", uci, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
     )  # fmt: skip
     html = (reports / "index.html").read_text()
     sources = re.findall(r"<img src='([^']+)'", html)
-    expected = {"contact_sheet", "affordance_counts", "segmentation_iou", "point_words"}
+    expected = {"contact_sheet", "affordance_counts", "segmentation_iou", "point_words", "uci_accuracy"}
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
     markdown = (reports / "report.md").read_text()
@@ -47,12 +75,13 @@ def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
     assert "| fpfh_3cm |" in markdown and "## Segmentation" in markdown
     assert "### Table 0.9, random 70/30 splits" in markdown and "### Table 0.9, 70/30 splits holding out" in markdown
     assert "| Containing (10,20) |" in markdown and "**" in markdown and "<b>" in html
+    assert "### Table 0.3: accuracy (%) ± std" in markdown and "| RLMCA |" in markdown
 
 
 def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
     result = run_stage(
         "report.py", "--objects", "x", "--captures", "x", "--quality", "x", "--clouds", "x", "--features", "x",
-        "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--html", tmp_path / "a" / "index.html",
+        "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--uci-results", "x", "--html", tmp_path / "a" / "index.html",
         "--markdown", tmp_path / "a" / "report.md", "--figures", tmp_path / "b" / "figures", check=False,
     )  # fmt: skip
     assert result.returncode == 2 and "--figures must be a directory beside --html" in result.stderr

@@ -56,3 +56,21 @@ THESIS_NONZERO_SHARE = 0.37  # Table 0.9, "Total" row
 def column_name(affordance: str) -> str:
     """Parquet column of an affordance label: ``"Handle Grasp"`` → ``"aff_handle_grasp"``."""
     return "aff_" + affordance.lower().replace(" ", "_")
+
+
+# Thesis Table 0.10: the three nearest affordances of each by the KL divergence of their magnitude Gaussians
+# (the thesis's "Handle Grasping", "Loop Grasping" are our "Handle Grasp", "Loop Grasp").
+THESIS_TABLE_0_10: dict[str, tuple[str, str, str]] = {
+    "Containing": ("Shaking", "Opening", "Squeezing"), "Cutting": ("Tool", "Hammering", "Stirring"),
+    "Drinking": ("Putting", "Loop Grasp", "Tool"), "Eating From": ("Putting", "Loop Grasp", "Drinking"),
+    "Hammering": ("Tool", "Stirring", "Scraping"), "Handle Grasp": ("Tool", "Scraping", "Stirring"),
+    "Hanging": ("Loop Grasp", "Drinking", "Spraying"), "Lifting Top": ("Opening", "Squeezing", "Containing"),
+    "Loop Grasp": ("Hanging", "Drinking", "Rolling"), "Opening": ("Containing", "Shaking", "Lifting Top"),
+    "Playing": ("Pounding", "Shaking", "Spraying"), "Pounding": ("Rolling", "Squeezing", "Drinking"),
+    "Pouring": ("Shaking", "Containing", "Opening"), "Putting": ("Drinking", "Loop Grasp", "Hanging"),
+    "Rolling": ("Pounding", "Lifting Top", "Squeezing"), "Scraping": ("Tool", "Stirring", "Handle Grasp"),
+    "Shaking": ("Containing", "Opening", "Squeezing"), "Spraying": ("Hanging", "Squeezing Out", "Squeezing"),
+    "Squeezing": ("Containing", "Shaking", "Lifting Top"), "Squeezing Out": ("Spraying", "Squeezing", "Lifting Top"),
+    "Stacking": ("Lifting Top", "Squeezing", "Putting"), "Stirring": ("Scraping", "Tool", "Hammering"),
+    "Tool": ("Handle Grasp", "Scraping", "Stirring"),
+}  # fmt: skip

@@ -213,6 +213,36 @@ class AffordanceParams(_Section):
     svm_c: float = Field(gt=0.0)
 
 
+class UciParams(_Section):
+    """The ``uci_metric`` stage: the metric-learning checks on UCI data (thesis Tables 0.1, 0.3, 0.4)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    datasets: list[Literal["iris", "wine", "vowel", "balance"]] = Field(min_length=1)
+    splits: int = Field(ge=1, le=1000)
+    test_size: float = Field(gt=0.0, lt=1.0)
+    cv_folds: int = Field(ge=2, le=20)
+    k: int = Field(ge=1, le=50)
+    c_grid: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=1)
+    dim_fractions: list[Annotated[float, Field(gt=0.0, le=1.0)]] = Field(min_length=1)
+    lam_per_pair_grid: list[Annotated[float, Field(gt=0.0)]] = Field(min_length=1)
+    mu: float = Field(gt=0.0, lt=1.0)
+    max_iter: int = Field(ge=1)
+    max_iter_cv: int = Field(ge=1)
+    tol: float = Field(gt=0.0)
+    zero_tol: float = Field(gt=0.0, lt=1.0)
+
+
+class SimilarityParams(_Section):
+    """The ``similarity`` stage: feature importance, the KL map of affordances, painted parts (thesis §4.f.3–4.f.5)."""
+
+    mode: Literal["random", "instance"]
+    covariance: Literal["ledoit_wolf", "oas"]
+    neighbours: int = Field(ge=1, le=10)
+    painted_per_affordance: int = Field(ge=1, le=10)
+    seed: int = Field(ge=0)
+
+
 class ReportParams(_Section):
     """The ``report`` stage."""
 
@@ -228,6 +258,8 @@ class Params(_Section):
     segment: SegmentParams
     features: FeatureParams
     affordances: AffordanceParams
+    uci: UciParams
+    similarity: SimilarityParams
     report: ReportParams
 
 
@@ -239,7 +271,12 @@ def _describe(error: dict, raw: dict) -> str:
     key = ".".join(str(p) for p in error["loc"])
     value = raw
     for part in error["loc"]:
-        value = value.get(part, "<missing>") if isinstance(value, dict) else "<missing>"
+        if isinstance(value, dict):
+            value = value.get(part, "<missing>")
+        elif isinstance(value, list) and isinstance(part, int) and part < len(value):
+            value = value[part]
+        else:
+            value = "<missing>"
     kind = error["type"]
     ctx = error.get("ctx", {})
     if kind == "extra_forbidden":

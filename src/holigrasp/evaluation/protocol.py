@@ -92,6 +92,43 @@ def _trainable(y: np.ndarray, k: int) -> bool:
     return len(np.unique(y)) == 2 and np.bincount(y.astype(int)).min() >= k + 1
 
 
+def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable):
+    """Pick a metric-learning setting by pooled out-of-fold ``score``; keep the best fold's transform.
+
+    ``make(setting, y)`` builds a pipeline, to be fit on labels ``y``, whose second-to-last step
+    has ``components_`` (the transform) and whose last step classifies; folds whose training part is not
+    ``trainable(y)`` are skipped. Ties go to the earlier setting in ``grid``. Returns (index of
+    the chosen setting, its pooled score, init) where init is the ``components_`` of the single
+    fold model that scored best among the settings with the chosen setting's ``n_components``
+    (the initialisation protocol of §3.d.1), or "random" when no fold could be trained.
+    """
+    best_fold = {}  # n_components -> (fold score, components)
+    pooled = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        for setting in grid:
+            truth, pred = [], []
+            for a, b in folds:
+                if not trainable(y[a]):
+                    continue
+                model = make(setting, y[a]).fit(X[a], y[a])
+                p = model.predict(X[b])
+                truth.append(y[b])
+                pred.append(p)
+                fold_score = score(y[b], p)
+                dim = setting.get("n_components")
+                if fold_score > best_fold.get(dim, (-1.0, None))[0]:
+                    best_fold[dim] = (fold_score, model[-2].components_)
+            pooled.append(score(np.concatenate(truth), np.concatenate(pred)) if truth else -1.0)
+    chosen = int(np.argmax(pooled))  # first maximum: the earlier setting wins ties
+    init = best_fold.get(grid[chosen].get("n_components"), (None, "random"))[1]
+    return chosen, float(pooled[chosen]), init
+
+
+def _f1(y_true, y_pred) -> float:
+    return float(f1_score(y_true, y_pred, zero_division=0.0))
+
+
 def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, grouped: bool, seed: int) -> dict:
     """Cross-validate c and λ, fit from the best fold's transform, score on the test part."""
     Xt, yt, gt = X[train], y[train], groups[train]
@@ -100,34 +137,19 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
         raise ValueError(f"the training part has {counts[1]} positives and {counts[0]} negatives; "
                          f"RLMCA with k={settings.k} needs at least {settings.k + 1} of each")  # fmt: skip
     folds = _folds(yt, gt, settings.cv_folds, seed, grouped)
-    best_fold = (-1.0, None)
-    pooled = {}
+    grid = [{"c": c, "lam": lam} for c, lam in product(settings.c_grid, settings.lam_grid)]
+    chosen, cv_f1, init = cross_validate_transform(
+        lambda s, _: _rlmca(settings, s["c"], s["lam"], "random", settings.max_iter_cv, seed),
+        grid, Xt, yt, folds, _f1, lambda labels: _trainable(labels, settings.k),
+    )  # fmt: skip
+    c_best, lam_best = grid[chosen]["c"], grid[chosen]["lam"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        for c, lam in product(settings.c_grid, settings.lam_grid):
-            truth, pred = [], []
-            for a, b in folds:
-                if not _trainable(yt[a], settings.k):
-                    continue
-                model = _rlmca(settings, c, lam, "random", settings.max_iter_cv, seed).fit(Xt[a], yt[a])
-                p = model.predict(Xt[b])
-                truth.append(yt[b])
-                pred.append(p)
-                fold_f1 = f1_score(yt[b], p, zero_division=0.0)
-                if fold_f1 > best_fold[0]:
-                    best_fold = (fold_f1, model.named_steps["rlmca"].components_)
-            pooled[(c, lam)] = (
-                f1_score(np.concatenate(truth), np.concatenate(pred), zero_division=0.0) if truth else -1.0
-            )
-        c_best, lam_best = max(
-            pooled, key=lambda key: (pooled[key], -settings.c_grid.index(key[0]), -settings.lam_grid.index(key[1]))
-        )
-        init = best_fold[1] if best_fold[1] is not None else "random"
         final = _rlmca(settings, c_best, lam_best, init, settings.max_iter, seed).fit(Xt, yt)
     rlmca = final.named_steps["rlmca"]
     return {
         **_scores(y[test], final.predict(X[test])),
-        "c": c_best, "lam": lam_best, "cv_f1": float(pooled[(c_best, lam_best)]),
+        "c": c_best, "lam": lam_best, "cv_f1": cv_f1,
         "nonzero_share": float(rlmca.nonzero_columns().mean()),
         "components": rlmca.components_,
     }  # fmt: skip

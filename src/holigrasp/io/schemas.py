@@ -1,4 +1,4 @@
-"""Arrow schemas of the raw-data tables (``data/raw/objects.parquet``, ``captures.parquet``).
+"""Arrow schemas of the tables the stages write (raw data, affordance and UCI results).
 
 Simulated captures and ingested recordings share one capture schema; scene columns that a
 recording does not know (pose kind, light, surface, object pose) are null there.
@@ -101,5 +101,19 @@ AFFORDANCE_RESULTS = pa.schema(
         ("lam", pa.float64()),
         ("pca_dim", pa.int32()),
         ("cv_f1", pa.float64()),
+    ]  # fmt: skip
+)
+
+UCI_RESULTS = pa.schema(
+    [
+        ("dataset", pa.string()),
+        ("split", pa.int32()),
+        ("check", pa.string()),  # "methods" (Tables 0.3-0.4) or "balancing" (Table 0.1)
+        ("method", pa.string()),  # lmca, lmca_od, rlmca, lmnn, diag_lmnn; balanced / unbalanced
+        ("kept_class", pa.string()),  # the one-vs-rest class (balancing rows)
+        ("accuracy", pa.float64()),
+        ("f1", pa.float64()),  # F1 of the kept class (balancing rows)
+        ("dimension", pa.int32()),
+        ("zero_columns", pa.int32()),
     ]  # fmt: skip
 )

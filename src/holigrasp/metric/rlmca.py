@@ -66,10 +66,15 @@ def hinge(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 LOSSES = {"smooth_hinge": smooth_hinge, "hinge": hinge}
 
 
+def squared_distances(Z: np.ndarray) -> np.ndarray:
+    """(N, N) squared Euclidean distances between the rows of Z, clipped at 0."""
+    sq = (Z**2).sum(1)
+    return np.maximum(sq[:, None] + sq[None, :] - 2.0 * Z @ Z.T, 0.0)
+
+
 def target_neighbours(X: np.ndarray, y: np.ndarray, k: int) -> np.ndarray:
     """(N, k) indices of each point's k nearest same-class points in the input space."""
-    sq = (X**2).sum(1)
-    dist = sq[:, None] + sq[None, :] - 2.0 * X @ X.T
+    dist = squared_distances(X)
     same = y[:, None] == y[None, :]
     np.fill_diagonal(same, False)
     dist = np.where(same, dist, np.inf)
@@ -84,6 +89,43 @@ def pair_weighted_gradient(Z: np.ndarray, X: np.ndarray, A: np.ndarray) -> np.nd
     degree = A.sum(1) + A.sum(0)
     ZS = (Z * degree[:, None]).T - Z.T @ A - Z.T @ A.T
     return 2.0 * ZS @ X
+
+
+def margin_pair_weights(
+    dist: np.ndarray,
+    targets: np.ndarray,
+    impostor_mask: np.ndarray,
+    weights: np.ndarray,
+    pull: float,
+    push: float,
+    loss: str,
+) -> tuple[float, np.ndarray]:
+    """Value and pair weights of the large-margin objective shared by LMCA (eq. 10) and LMNN (eq. 6).
+
+    ``pull Σ_i Σ_{j∈N_k(i)} w_i d_ij + push Σ_{i,j,l} w_i y_il h(d_ij − d_il + 1)`` for (N, N) squared
+    distances ``dist``; the (N, N) matrix ``A`` holds ∂value/∂d_ij, so the gradient with respect
+    to any parameterisation of the distances follows from ``A`` alone (:func:`pair_weighted_gradient`).
+    """
+    n, k = targets.shape
+    rows = np.arange(n)[:, None]
+    d_target = dist[rows, targets]  # (N, k)
+    value = pull * float((weights[:, None] * d_target).sum())
+    A = np.zeros((n, n))
+    A[rows, targets] = pull * weights[:, None]  # the k targets of a row are distinct: no repeated index pairs
+    if push > 0:
+        # Only impostors l closer than (farthest target of i) + 1 can give a positive margin; every
+        # other triplet has margin <= 0, where h = h' = 0. Dropping them is exact and, once the
+        # classes separate, leaves a small fraction of the N² pairs.
+        i_idx, l_idx = np.nonzero(impostor_mask & (dist < d_target.max(1)[:, None] + 1.0))
+        if len(i_idx):
+            margin = d_target[i_idx] - dist[i_idx, l_idx][:, None] + 1.0  # (P, k): pair (i, l), target slot j
+            h, dh = LOSSES[loss](margin)
+            value += push * float(weights[i_idx] @ h.sum(1))
+            coef = dh * (push * weights[i_idx])[:, None]
+            for slot in range(k):  # pairs (i, j): sum over the impostors of i
+                A[np.arange(n), targets[:, slot]] += np.bincount(i_idx, weights=coef[:, slot], minlength=n)
+            A[i_idx, l_idx] -= coef.sum(1)  # pairs (i, l), each once
+    return value, A
 
 
 def rlmca_loss_grad(
@@ -104,25 +146,9 @@ def rlmca_loss_grad(
     X : (N, D) training data. targets : (N, k) target neighbours. impostor_mask : (N, N) bool,
     y_il. weights : (N,) w_i. c, lam : impostor weight and column penalty.
     """
-    n, dim = X.shape
-    L = flat_L.reshape(n_components, dim)
+    L = flat_L.reshape(n_components, X.shape[1])
     Z = X @ L.T
-    sq = (Z**2).sum(1)
-    dist = np.maximum(sq[:, None] + sq[None, :] - 2.0 * Z @ Z.T, 0.0)
-    rows = np.arange(n)[:, None]
-    d_target = dist[rows, targets]  # (N, k)
-    pull = float((weights[:, None] * d_target).sum())
-    A = np.zeros((n, n))
-    A[rows, targets] = weights[:, None]  # the k targets of a row are distinct: no repeated index pairs
-    value = pull
-    if c > 0:
-        margin = d_target[:, :, None] - dist[:, None, :] + 1.0  # (N, k, N): i, target slot j, impostor l
-        margin *= impostor_mask[:, None, :]  # y_il: same-class l cost nothing (margin 0 => h = h' = 0)
-        h, dh = LOSSES[loss](margin)
-        value += c * float(weights @ h.sum(axis=(1, 2)))
-        coef = dh * (c * weights)[:, None, None]
-        A[rows, targets] += coef.sum(2)  # pairs (i, j)
-        A -= coef.sum(1)  # pairs (i, l)
+    value, A = margin_pair_weights(squared_distances(Z), targets, impostor_mask, weights, 1.0, c, loss)
     grad = pair_weighted_gradient(Z, X, A)
     if lam > 0:
         norms = np.linalg.norm(L, axis=0)
@@ -173,6 +199,30 @@ def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: fl
         previous = current
         step *= 1.2  # let the step grow again after backtracking
     return L.ravel(), max_iter, False
+
+
+def neighbour_classes(y: np.ndarray, k: int, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(classes, index of each label, class sizes); ValueError unless every class has k + 1 members.
+
+    Each point needs k same-class target neighbours besides itself, and at least two classes
+    are needed for impostors.
+    """
+    classes, y_idx, counts = np.unique(y, return_inverse=True, return_counts=True)
+    if len(classes) < 2:
+        raise ValueError(f"{method} needs at least two classes; y has only {classes.tolist()}")
+    small = [(cls, int(cnt)) for cls, cnt in zip(classes, counts, strict=True) if cnt < k + 1]
+    if small:
+        cls, cnt = small[0]
+        label = cls.item() if isinstance(cls, np.generic) else cls
+        raise ValueError(f"class {label!r} has {cnt} members; k={k} target neighbours need at least {k + 1}")
+    return classes, y_idx, counts
+
+
+def nonzero_columns(components: np.ndarray, zero_tol: float) -> np.ndarray:
+    """(D,) bool: columns of a (d, D) transform whose l2 norm is at least ``zero_tol`` times the largest."""
+    magnitudes = np.linalg.norm(components, axis=0)
+    top = magnitudes.max()
+    return magnitudes >= zero_tol * top if top > 0 else np.zeros_like(magnitudes, bool)
 
 
 class RLMCA(TransformerMixin, BaseEstimator):
@@ -250,16 +300,7 @@ class RLMCA(TransformerMixin, BaseEstimator):
         d = dim if self.n_components is None else self.n_components
         if d > dim:
             raise ValueError(f"n_components ({d}) cannot be greater than the number of features ({dim})")
-        classes, y_idx, counts = np.unique(y, return_inverse=True, return_counts=True)
-        if len(classes) < 2:
-            raise ValueError(f"RLMCA needs at least two classes; y has only {classes.tolist()}")
-        small = [(cls, int(cnt)) for cls, cnt in zip(classes, counts, strict=True) if cnt < self.k + 1]
-        if small:
-            cls, cnt = small[0]
-            label = cls.item() if isinstance(cls, np.generic) else cls
-            raise ValueError(
-                f"class {label!r} has {cnt} members; k={self.k} target neighbours need at least {self.k + 1}"
-            )
+        classes, y_idx, counts = neighbour_classes(y, self.k, "RLMCA")
         rng = check_random_state(self.random_state)
         targets = target_neighbours(X, y_idx, self.k)
         impostors = y_idx[:, None] != y_idx[None, :]
@@ -299,10 +340,7 @@ class RLMCA(TransformerMixin, BaseEstimator):
 
     def nonzero_columns(self) -> np.ndarray:
         """(D,) bool: columns whose norm is at least ``zero_tol`` times the largest."""
-        magnitudes = self.column_magnitudes()
-        return (
-            magnitudes >= self.zero_tol * magnitudes.max() if magnitudes.max() > 0 else np.zeros_like(magnitudes, bool)
-        )
+        return nonzero_columns(self.components_, self.zero_tol)
 
 
 def rlmca_knn(**params) -> Pipeline:

@@ -1,0 +1,157 @@
+"""The metric-learning checks of thesis §3.d.3 and §3.e.1 on UCI data (Tables 0.1, 0.3, 0.4).
+
+For one dataset and one random stratified 70/30 split, standardised on the training part:
+
+* Table 0.3/0.4 methods, each followed by a k-NN classifier (k = 3 as the metric):
+  ``lmca`` (RLMCA with λ = 0; c and the projection dimension d cross-validated),
+  ``lmca_od`` (d = D; c cross-validated), ``rlmca`` (d and λ cross-validated at the c LMCA
+  chose, which halves the grid), ``lmnn`` and
+  ``diag_lmnn`` (:class:`holigrasp.metric.lmnn.LMNN`, µ = 0.5 as Alg. 1, nothing to tune).
+  The d grid is ``ceil(f · D)`` for the fractions ``dim_fractions``; λ is given per weighted
+  target pair, ``λ = lam_per_pair · k Σ_i w_i``, because the data terms of eq. 42 grow with the
+  number of (weighted) pairs and a fixed λ would mean less on Vowel than on Iris. Cross-validation is
+  ``cv_folds``-fold stratified on the training part, scored by pooled out-of-fold accuracy,
+  and the final fit starts from the best fold's transform (§3.d.1). LMCA and RLMCA use the
+  class weights of eq. 13 (the thesis's extension; the UCI classes are nearly balanced except
+  Balance's B); LMNN is the original, unweighted.
+* Table 0.1: one class drawn at random per split is kept and every other class merged into
+  the rest; LMCA balanced and unbalanced (c and d cross-validated by the F1 of the kept
+  class) scored by that F1 and the accuracy.
+
+Reported per split and method: accuracy (or F1), the projection dimension d and the number of
+zero columns of L (column norm below ``zero_tol`` of the largest).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from itertools import product
+
+import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.metrics import accuracy_score, f1_score
+from sklearn.model_selection import StratifiedKFold
+from sklearn.neighbors import KNeighborsClassifier
+from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
+
+from holigrasp.evaluation.protocol import cross_validate_transform
+from holigrasp.metric.lmnn import LMNN
+from holigrasp.metric.rlmca import RLMCA
+
+METHODS = ("lmca", "lmca_od", "rlmca", "lmnn", "diag_lmnn")
+BALANCING = ("balanced", "unbalanced")
+
+
+@dataclass(frozen=True)
+class UciSettings:
+    """Hyper-parameters of the UCI checks (the ``uci`` section of params.yaml)."""
+
+    k: int
+    cv_folds: int
+    c_grid: tuple[float, ...]
+    lam_per_pair_grid: tuple[float, ...]
+    dim_fractions: tuple[float, ...]
+    mu: float
+    max_iter: int
+    max_iter_cv: int
+    tol: float
+    zero_tol: float
+
+
+def projection_dims(dim: int, fractions) -> list[int]:
+    """The d grid: ``ceil(f · D)`` for each fraction, without repeats, ascending."""
+    return sorted({max(1, min(dim, math.ceil(f * dim - 1e-9))) for f in fractions})
+
+
+def _trainable(k):
+    return lambda labels: np.unique(labels, return_counts=True)[1].min() >= k + 1 and len(np.unique(labels)) > 1
+
+
+def _pipeline(transform, k: int) -> Pipeline:
+    return Pipeline([("scale", StandardScaler()), ("metric", transform), ("knn", KNeighborsClassifier(k))])
+
+
+def _lmca(settings: UciSettings, seed: int, balanced: bool, init="random", max_iter=None):
+    def make(setting, y):
+        lam = setting.get("lam_per_pair", 0.0) * pair_scale(y, settings.k)
+        model = RLMCA(n_components=setting["n_components"], k=settings.k, c=setting["c"], lam=lam,
+                      balanced=balanced, init=init, max_iter=max_iter or settings.max_iter_cv, tol=settings.tol,
+                      zero_tol=settings.zero_tol, random_state=seed)  # fmt: skip
+        return _pipeline(model, settings.k)
+
+    return make
+
+
+def _fit_selected(X, y, folds, grid, settings: UciSettings, seed: int, balanced: bool, score) -> tuple[Pipeline, dict]:
+    """Cross-validate over ``grid`` with the cheap fits, then fit the chosen setting from the best fold's L."""
+    chosen, _, init = cross_validate_transform(
+        _lmca(settings, seed, balanced), grid, X, y, folds, score, _trainable(settings.k)
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return _lmca(settings, seed, balanced, init, settings.max_iter)(grid[chosen], y).fit(X, y), grid[chosen]
+
+
+def pair_scale(y: np.ndarray, k: int) -> float:
+    """``k Σ_i w_i`` with w_i = N / N_{y_i} (eq. 13): k times N times the number of classes."""
+    _, counts = np.unique(y, return_counts=True)
+    return float(k * len(y) * len(counts))
+
+
+def _outcome(model: Pipeline) -> dict:
+    transform = model.named_steps["metric"]
+    return {"dimension": int(transform.components_.shape[0]), "zero_columns": int((~transform.nonzero_columns()).sum())}
+
+
+def _accuracy(y_true, y_pred) -> float:
+    return float(accuracy_score(y_true, y_pred))
+
+
+def evaluate_methods(X, y, train, test, settings: UciSettings, seed: int) -> list[dict]:
+    """Table 0.3/0.4 rows (method, accuracy, dimension, zero_columns) for one split."""
+    Xt, yt = X[train], y[train]
+    folds = list(StratifiedKFold(settings.cv_folds, shuffle=True, random_state=seed).split(Xt, yt))
+    dim = X.shape[1]
+    dims = projection_dims(dim, settings.dim_fractions)
+    models, chosen = {}, {}
+    for name, grid in (
+        ("lmca", [{"c": c, "n_components": d} for d, c in product(dims, settings.c_grid)]),
+        ("lmca_od", [{"c": c, "n_components": dim} for c in settings.c_grid]),
+    ):
+        models[name], chosen[name] = _fit_selected(Xt, yt, folds, grid, settings, seed, True, _accuracy)
+    grid = [{"c": chosen["lmca"]["c"], "n_components": d, "lam_per_pair": rel}
+            for d, rel in product(dims, settings.lam_per_pair_grid)]  # fmt: skip
+    models["rlmca"], _ = _fit_selected(Xt, yt, folds, grid, settings, seed, True, _accuracy)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        for name, diagonal in (("lmnn", False), ("diag_lmnn", True)):
+            lmnn = LMNN(k=settings.k, mu=settings.mu, diagonal=diagonal, max_iter=settings.max_iter * 5,
+                        zero_tol=settings.zero_tol)  # fmt: skip
+            models[name] = _pipeline(lmnn, settings.k).fit(Xt, yt)
+    return [
+        {"method": name, "accuracy": _accuracy(y[test], models[name].predict(X[test])), **_outcome(models[name])}
+        for name in METHODS
+    ]
+
+
+def evaluate_balancing(X, y, train, test, kept, settings: UciSettings, seed: int) -> list[dict]:
+    """Table 0.1 rows (balancing, f1, accuracy, dimension) for one split, class ``kept`` against the rest."""
+    binary = (y == kept).astype(int)
+    Xt, yt = X[train], binary[train]
+    folds = list(StratifiedKFold(settings.cv_folds, shuffle=True, random_state=seed).split(Xt, yt))
+    grid = [{"c": c, "n_components": d} for d, c in product(projection_dims(X.shape[1], settings.dim_fractions),
+                                                            settings.c_grid)]  # fmt: skip
+
+    def f1(y_true, y_pred):
+        return float(f1_score(y_true, y_pred, zero_division=0.0))
+
+    rows = []
+    for balancing in BALANCING:
+        model, _ = _fit_selected(Xt, yt, folds, grid, settings, seed, balancing == "balanced", f1)
+        pred = model.predict(X[test])
+        rows.append({"balancing": balancing, "f1": f1(binary[test], pred),
+                     "accuracy": _accuracy(binary[test], pred), **_outcome(model)})  # fmt: skip
+    return rows
