@@ -86,6 +86,12 @@ def test_features_table(featurised, segmented):
         assert books["fpfh_3cm"].shape == (params.fpfh_words, 33) and books["hog"].shape == (params.hog_words, 36)
 
 
+def test_segmentation_is_deterministic_whatever_the_workers(rendered, segmented, tmp_path):
+    again = tmp_path / "again"
+    run_stage("segment.py", *segment_args(profile(tmp_path, "segment", workers=2), rendered, again))
+    assert digest_tree(again) == digest_tree(segmented)
+
+
 def test_features_are_deterministic(rendered, segmented, featurised, tmp_path):
     again = tmp_path / "again"
     run_stage("features.py", *features_args(TEST_PARAMS, rendered, segmented, again))

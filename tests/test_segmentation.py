@@ -7,7 +7,7 @@ import pytest
 
 from holigrasp.camera import Intrinsics, look_at
 from holigrasp.io.mcap_capture import RGBDFrame
-from holigrasp.perception.segmentation import SegmentationFailure, mask_iou, segment_object
+from holigrasp.perception.segmentation import SegmentationFailure, mask_iou, ransac_plane, segment_object
 from test_camera import cylinder_instance, render_ideal
 
 from conftest import TEST_PARAMS
@@ -96,3 +96,20 @@ def test_mask_iou():
     mask[:, :5] = True
     pixels = np.array([(u, v) for v in range(10) for u in range(3, 8)])
     assert mask_iou(pixels, mask) == pytest.approx(20 / 80)
+
+
+def test_ransac_plane_finds_an_analytic_plane_reproducibly():
+    """A tilted plane z = 0.1 x + 0.8 with 3 mm noise under a blob of clutter; open3d as the peer."""
+    import open3d as o3d
+
+    rng = np.random.default_rng(4)
+    xy = rng.uniform(-0.5, 0.5, size=(8000, 2))
+    plane = np.c_[xy, 0.1 * xy[:, 0] + 0.8 + rng.normal(0, 0.003, 8000)]
+    clutter = rng.normal([0.0, 0.0, 0.65], 0.05, size=(2000, 3))
+    points = np.r_[plane, clutter]
+    inliers = ransac_plane(points, 0.006, 300, np.random.default_rng(7))
+    assert inliers[:8000].mean() > 0.9 and inliers[8000:].mean() < 0.05
+    np.testing.assert_array_equal(inliers, ransac_plane(points, 0.006, 300, np.random.default_rng(7)))
+    o3d.utility.random.seed(7)
+    _, peer = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points)).segment_plane(0.006, 3, 300)
+    assert abs(int(inliers.sum()) - len(peer)) < 0.02 * len(peer)

@@ -2,10 +2,15 @@
 
 Results come back in input order whatever the number of workers; every item draws its
 randomness from its own seed (:mod:`holigrasp.seeding`), so outputs do not depend on it.
+Workers are started with ``spawn``, not ``fork``: JAX (the GP-LVM) and open3d run thread
+pools that a forked child inherits in an undefined state (JAX warns that this deadlocks, and
+it does).
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
@@ -18,7 +23,8 @@ R = TypeVar("R")
 
 
 def _single_threaded_worker() -> None:
-    """One BLAS / OpenMP thread per worker process: the workers already fill the cores."""
+    """One BLAS / OpenMP / XLA thread per worker process: the workers already fill the cores."""
+    os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
     threadpool_limits(1)
 
 
@@ -32,7 +38,8 @@ def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: st
             results.append(fn(job))
             bar.update()
     else:
-        with ProcessPoolExecutor(max_workers=workers, initializer=_single_threaded_worker) as pool:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, initializer=_single_threaded_worker, mp_context=context) as pool:
             results = []
             for result in pool.map(fn, jobs, chunksize=2):
                 results.append(result)

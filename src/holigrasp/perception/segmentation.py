@@ -4,8 +4,10 @@
 removing all point cloud points not above the planar surface." The steps:
 
 1. back-project the depth image to a cloud in the camera optical frame;
-2. find the support plane with RANSAC (open3d ``segment_plane``) and refine it by least
-   squares on its inliers; orient its normal towards the camera;
+2. find the support plane with RANSAC (:func:`ransac_plane`, ours: open3d's ``segment_plane``
+   runs its iterations on parallel threads and breaks ties between equally good planes in
+   thread order, so the same seed gave slightly different inliers from run to run) and refine
+   it by least squares on its inliers; orient its normal towards the camera;
 3. keep the points between ``min_height_m`` and ``max_height_m`` above the plane;
 4. Euclidean clustering (open3d DBSCAN); the largest cluster is the object;
 5. express the object in the *support frame*: z along the plane normal, origin the object
@@ -81,22 +83,43 @@ def support_frame(normal: np.ndarray, offset: float, object_points: np.ndarray) 
     return transform
 
 
+def ransac_plane(points: np.ndarray, threshold: float, iterations: int, rng: np.random.Generator,
+                 batch: int = 32) -> np.ndarray:  # fmt: skip
+    """(N,) bool inliers of the plane, through 3 random points, with the most points within ``threshold`` metres.
+
+    ``iterations`` planes are drawn from ``rng``; the first plane with the highest count wins, so
+    the result depends on the seed alone. Degenerate (collinear) triples are skipped.
+    """
+    triples = rng.integers(0, len(points), size=(iterations, 3))
+    a, b, c = points[triples[:, 0]], points[triples[:, 1]], points[triples[:, 2]]
+    normals = np.cross(b - a, c - a)
+    lengths = np.linalg.norm(normals, axis=1)
+    valid = lengths > 1e-12
+    normals = normals[valid] / lengths[valid, None]
+    offsets = -(normals * a[valid]).sum(1)
+    best, best_count = None, -1
+    for start in range(0, len(normals), batch):
+        counts = (np.abs(points @ normals[start : start + batch].T + offsets[start : start + batch]) < threshold).sum(0)
+        top = int(np.argmax(counts))
+        if counts[top] > best_count:
+            best, best_count = start + top, int(counts[top])
+    if best is None:
+        return np.zeros(len(points), dtype=bool)
+    return np.abs(points @ normals[best] + offsets[best]) < threshold
+
+
 def segment_object(frame: RGBDFrame, params: SegmentParams, seed: int) -> SegmentedObject:
     """Segment the object standing on the support plane of ``frame`` (see module docstring)."""
     points, pixels = back_project(frame.depth, frame.intrinsics)
     if len(points) < params.min_object_points:
         raise SegmentationFailure("no_depth", f"only {len(points)} pixels have depth")
-    o3d.utility.random.seed(seed)
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
-    _, inliers = cloud.segment_plane(
-        distance_threshold=params.plane_distance_m, ransac_n=3, num_iterations=params.plane_iterations
-    )
-    inlier_fraction = len(inliers) / len(points)
+    inliers = ransac_plane(points, params.plane_distance_m, params.plane_iterations, np.random.default_rng(seed))
+    inlier_fraction = float(inliers.mean())
     if inlier_fraction < params.min_plane_fraction:
         raise SegmentationFailure(
             "no_plane", f"the best plane holds {inlier_fraction:.1%} of the points (< {params.min_plane_fraction:.0%})"
         )
-    normal, offset = fit_plane(points[np.asarray(inliers)])
+    normal, offset = fit_plane(points[inliers])
     if offset < 0:  # the camera (origin) must be on the positive side
         normal, offset = -normal, -offset
     height = points @ normal + offset
