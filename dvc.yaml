@@ -141,6 +141,62 @@ stages:
       - data/metrics/uci_balancing.json:
           cache: false
 
+  similarity:
+    cmd: >-
+      python stages/similarity.py --params params.yaml --kind affordance
+      --transforms data/models/affordances/transforms.npz --features data/features/objects.parquet
+      --objects data/raw/objects.parquet --point-words data/features/point_words.parquet
+      --kl data/similarity/affordance_kl.parquet --neighbours data/similarity/affordance_neighbours.parquet
+      --importance data/similarity/affordance_importance.parquet --weights data/similarity/affordance_weights.parquet
+      --painted data/similarity/affordance_painted.parquet --metrics data/metrics/similarity.json
+    deps:
+      - stages/similarity.py
+      - stages/_common.py
+      - src/holigrasp/similarity
+      - src/holigrasp/affordances.py
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/io
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - data/models/affordances/transforms.npz
+      - data/features/objects.parquet
+      - data/features/point_words.parquet
+      - data/raw/objects.parquet
+    params:
+      - similarity
+    outs:
+      - data/similarity/affordance_kl.parquet
+      - data/similarity/affordance_neighbours.parquet
+      - data/similarity/affordance_importance.parquet
+      - data/similarity/affordance_weights.parquet
+      - data/similarity/affordance_painted.parquet
+    metrics:
+      - data/metrics/similarity.json:
+          cache: false
+
+  uci_clustering:
+    cmd: >-
+      python stages/uci_clustering.py --params params.yaml
+      --results data/uci_clustering/results.parquet --latent data/uci_clustering/latent.parquet
+      --metrics data/metrics/uci_clustering.json --no-progress
+    deps:
+      - stages/uci_clustering.py
+      - stages/_common.py
+      - src/holigrasp/gplvm
+      - src/holigrasp/datasets
+      - src/holigrasp/io
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+    params:
+      - uci_clustering
+    outs:
+      - data/uci_clustering/results.parquet
+      - data/uci_clustering/latent.parquet
+    metrics:
+      - data/metrics/uci_clustering.json:
+          cache: false
+
   report:
     cmd: >-
       python stages/report.py --params params.yaml
@@ -149,6 +205,8 @@ stages:
       --features data/features/objects.parquet --point-words data/features/point_words.parquet
       --features-metrics data/metrics/features.json
       --affordance-results data/affordances/results.parquet --uci-results data/uci/results.parquet
+      --similarity data/similarity --similarity-metrics data/metrics/similarity.json
+      --clustering-results data/uci_clustering/results.parquet --clustering-latent data/uci_clustering/latent.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
       - stages/report.py
@@ -161,6 +219,8 @@ stages:
       - src/holigrasp/perception/clouds.py
       - src/holigrasp/datasets
       - src/holigrasp/evaluation/uci_protocol.py
+      - src/holigrasp/similarity
+      - src/holigrasp/gplvm
       - data/raw/objects.parquet
       - data/raw/captures.parquet
       - data/raw/captures
@@ -171,6 +231,13 @@ stages:
       - data/metrics/features.json
       - data/affordances/results.parquet
       - data/uci/results.parquet
+      - data/similarity/affordance_kl.parquet
+      - data/similarity/affordance_neighbours.parquet
+      - data/similarity/affordance_importance.parquet
+      - data/similarity/affordance_painted.parquet
+      - data/metrics/similarity.json
+      - data/uci_clustering/results.parquet
+      - data/uci_clustering/latent.parquet
     params:
       - report
     outs:

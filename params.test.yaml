@@ -132,6 +132,23 @@ similarity:
   painted_per_affordance: 3 # positive captures painted by feature importance (eq. 44)
   seed: 5                   # which positive captures are painted
 
+uci_clustering:
+  seed: 23                  # splits and the models' random starts
+  workers: 1                # processes over (dataset, experiment, split); the output does not depend on it
+  datasets: [iris]  # Tables 0.7-0.8 (Olivetti, UMist, Gesture are not available offline)
+  splits: 1                # random stratified splits per dataset and experiment (thesis: 10)
+  cv_folds: 2               # cross-validation in the labelled 30/70 experiment (thesis: 5)
+  standardise_grid: [true]  # baseline preprocessing: none or standardisation (Table 0.5)
+  pca_grid: [0, 2]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
+  latent_grid: [2]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting
+  inducing_per_cluster: [2]  # inducing points M = value x number of clusters
+  beta_grid: [1.0]     # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0
+  ap_damping: [0.9]      # Affinity Propagation damping (Table 0.5: 0.5-0.97)
+  birch_threshold: [0.5]  # Birch threshold (Table 0.5: 0.1-5)
+  meanshift_quantile: [0.3]  # Mean Shift bandwidth quantile (Table 0.5: 0.001-0.98)
+  n_restarts: 1             # GP-LVM fits from different inducing-point draws; the best bound is kept
+  max_iter: 60             # L-BFGS iterations per restart
+
 report:
   contact_sheet_captures: 4
   painted_captures: 2

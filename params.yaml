@@ -141,6 +141,23 @@ similarity:
   painted_per_affordance: 3 # positive captures painted by feature importance (eq. 44)
   seed: 5                   # which positive captures are painted
 
+uci_clustering:
+  seed: 23                  # splits and the models' random starts
+  workers: 2                # processes over (dataset, experiment, split); the output does not depend on it
+  datasets: [iris, wine, vowel, balance]  # Tables 0.7-0.8 (Olivetti, UMist, Gesture are not available offline)
+  splits: 10                # random stratified splits per dataset and experiment (thesis: 10)
+  cv_folds: 5               # cross-validation in the labelled 30/70 experiment (thesis: 5)
+  standardise_grid: [false, true]  # baseline preprocessing: none or standardisation (Table 0.5)
+  pca_grid: [0, 2, 5, 10, 20]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
+  latent_grid: [2, 3]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting
+  inducing_per_cluster: [2, 4]  # inducing points M = value x number of clusters
+  beta_grid: [1.0, 10.0]     # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0
+  ap_damping: [0.5, 0.75, 0.97]      # Affinity Propagation damping (Table 0.5: 0.5-0.97)
+  birch_threshold: [0.1, 0.5, 1.0, 5.0]  # Birch threshold (Table 0.5: 0.1-5)
+  meanshift_quantile: [0.05, 0.2, 0.5]  # Mean Shift bandwidth quantile (Table 0.5: 0.001-0.98)
+  n_restarts: 2             # GP-LVM fits from different inducing-point draws; the best bound is kept
+  max_iter: 300             # L-BFGS iterations per restart
+
 report:
   contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
   painted_captures: 6         # captures whose points are painted by feature words

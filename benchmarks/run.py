@@ -14,12 +14,13 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_features  # noqa: E402
+import bench_gplvm  # noqa: E402
 import bench_metric  # noqa: E402
 import bench_uci  # noqa: E402
 
 import bench_render  # noqa: E402
 
-BENCHMARKS = [bench_render, bench_features, bench_metric, bench_uci]
+BENCHMARKS = [bench_render, bench_features, bench_metric, bench_uci, bench_gplvm]
 
 
 def _fmt(value: object) -> str:

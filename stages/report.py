@@ -10,11 +10,14 @@ import argparse
 from pathlib import Path
 
 from _common import run_stage
+from holigrasp.affordances import THESIS_TABLE_0_10
 from holigrasp.params import load_params
 from holigrasp.report.affordance_section import add_affordance_section
+from holigrasp.report.clustering_section import add_clustering_section
 from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
 from holigrasp.report.perception_section import add_features_section, add_segmentation_section
+from holigrasp.report.similarity_section import add_similarity_section
 from holigrasp.report.uci_section import add_uci_section
 
 
@@ -30,6 +33,12 @@ def main() -> None:
     parser.add_argument("--features-metrics", type=Path, required=True, help="data/metrics/features.json")
     parser.add_argument("--affordance-results", type=Path, required=True, help="data/affordances/results.parquet")
     parser.add_argument("--uci-results", type=Path, required=True, help="data/uci/results.parquet")
+    parser.add_argument(
+        "--similarity", type=Path, required=True, help="data/similarity (the similarity stage's tables)"
+    )
+    parser.add_argument("--similarity-metrics", type=Path, required=True, help="data/metrics/similarity.json")
+    parser.add_argument("--clustering-results", type=Path, required=True, help="data/uci_clustering/results.parquet")
+    parser.add_argument("--clustering-latent", type=Path, required=True, help="data/uci_clustering/latent.parquet")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
     parser.add_argument("--markdown", type=Path, required=True, help="output: report Markdown")
     parser.add_argument("--figures", type=Path, required=True, help="output: figures directory (beside the HTML)")
@@ -44,7 +53,10 @@ def main() -> None:
     add_features_section(report, args.features, args.point_words, args.features_metrics, args.clouds, args.captures,
                          params.painted_captures, params.seed)  # fmt: skip
     add_affordance_section(report, args.affordance_results)
+    add_similarity_section(report, "affordance", args.similarity, args.similarity_metrics, THESIS_TABLE_0_10,
+                           args.clouds, args.captures)  # fmt: skip
     add_uci_section(report, args.uci_results)
+    add_clustering_section(report, args.clustering_results, args.clustering_latent)
     report.write(args.html, args.markdown)
 
 

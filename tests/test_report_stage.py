@@ -9,6 +9,8 @@ import pytest
 
 from holigrasp.affordances import AFFORDANCES
 from holigrasp.evaluation.uci_protocol import BALANCING, METHODS
+from holigrasp.features.stack import read_feature_groups
+from holigrasp.gplvm import protocol as clustering
 from holigrasp.io.schemas import AFFORDANCE_RESULTS as RESULTS
 from holigrasp.io.schemas import UCI_RESULTS
 from holigrasp.io.tables import write_table
@@ -45,6 +47,38 @@ def uci_results(path):
     return path
 
 
+def similarity_outputs(rendered, featurised, out):
+    """Run the ``similarity`` stage on random transforms over the tiny profile's real feature columns."""
+    columns = [c for cols in read_feature_groups(featurised / "objects.parquet").values() for c in cols]
+    rng = np.random.default_rng(1)
+    transforms = {f"{a}/random/{s:02d}": rng.normal(size=(3, len(columns))) for a in AFFORDANCES for s in range(4)}
+    np.savez(out / "transforms.npz", columns=np.array(columns), **transforms)
+    run_stage(
+        "similarity.py", "--params", TEST_PARAMS, "--transforms", out / "transforms.npz",
+        "--features", featurised / "objects.parquet", "--objects", rendered / "objects.parquet",
+        "--point-words", featurised / "point_words.parquet", "--kl", out / "affordance_kl.parquet",
+        "--neighbours", out / "affordance_neighbours.parquet", "--importance", out / "affordance_importance.parquet",
+        "--weights", out / "affordance_weights.parquet", "--painted", out / "affordance_painted.parquet",
+        "--metrics", out / "similarity.json",
+    )  # fmt: skip
+    return out
+
+
+def clustering_outputs(out):
+    """A ``uci_clustering`` results table (made-up AMIs) and latent points of its schema."""
+    rows = [{"experiment": e, "latent": lat, "dataset": "iris", "split": s, "method": m, "ami": 0.5 + 0.01 * i,
+             "ami_train": 0.6, "chi_train": 100.0, "setting": "{}"}
+            for e in clustering.EXPERIMENTS for lat in clustering.LATENT for s in range(2)
+            for i, m in enumerate(clustering.METHODS)]  # fmt: skip
+    write_table(out / "clustering.parquet", rows, clustering.RESULTS)
+    rng = np.random.default_rng(2)
+    latent = [{"dataset": "iris", "kind": kind, "index": i, "z1": float(rng.normal()), "z2": float(rng.normal()),
+               "cluster": i % 3, "label": str(i % 3) if kind == "point" else None}
+              for kind, n in (("point", 30), ("inducing", 6)) for i in range(n)]  # fmt: skip
+    write_table(out / "latent.parquet", latent, clustering.LATENT_POINTS)
+    return out / "clustering.parquet", out / "latent.parquet"
+
+
 def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
     import pandas as pd
 
@@ -58,16 +92,29 @@ def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
     reports = tmp_path / "reports"
     results = affordance_results(tmp_path / "results.parquet")
     uci = uci_results(tmp_path / "uci.parquet")
+    similarity = similarity_outputs(rendered, featurised, tmp_path)
+    clustering_results, clustering_latent = clustering_outputs(tmp_path)
     run_stage(
         "report.py", "--params", TEST_PARAMS, "--objects", rendered / "objects.parquet",
         "--captures", rendered / "captures.parquet", "--quality", segmented / "segment_quality.parquet",
         "--clouds", segmented / "clouds", "--features", featurised / "objects.parquet",
         "--point-words", featurised / "point_words.parquet", "--features-metrics", featurised / "features.json",
-        "--affordance-results", results, "--uci-results", uci, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
+        "--affordance-results", results, "--uci-results", uci, "--similarity", similarity, "--similarity-metrics", similarity / "similarity.json",
+        "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
     )  # fmt: skip
     html = (reports / "index.html").read_text()
     sources = re.findall(r"<img src='([^']+)'", html)
-    expected = {"contact_sheet", "affordance_counts", "segmentation_iou", "point_words", "uci_accuracy"}
+    expected = {
+        "contact_sheet",
+        "affordance_counts",
+        "segmentation_iou",
+        "point_words",
+        "uci_accuracy",
+        "affordance_importance_0",
+        "affordance_painted_0",
+        "affordance_kl",
+        "cgplvm_latent",
+    }
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
     markdown = (reports / "report.md").read_text()
@@ -76,12 +123,15 @@ def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
     assert "### Table 0.9, random 70/30 splits" in markdown and "### Table 0.9, 70/30 splits holding out" in markdown
     assert "| Containing (10,20) |" in markdown and "**" in markdown and "<b>" in html
     assert "### Table 0.3: accuracy (%) ± std" in markdown and "| RLMCA |" in markdown
+    assert "thesis Table 0.10" in markdown and "| Tool |" in markdown
+    assert "### Table 0.7: labelled, 30/70" in markdown and "| CGPLVM |" in markdown
 
 
 def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
     result = run_stage(
         "report.py", "--objects", "x", "--captures", "x", "--quality", "x", "--clouds", "x", "--features", "x",
-        "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--uci-results", "x", "--html", tmp_path / "a" / "index.html",
+        "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--uci-results", "x", "--similarity", "x",
+        "--similarity-metrics", "x", "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
         "--markdown", tmp_path / "a" / "report.md", "--figures", tmp_path / "b" / "figures", check=False,
     )  # fmt: skip
     assert result.returncode == 2 and "--figures must be a directory beside --html" in result.stderr

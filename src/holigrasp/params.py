@@ -233,6 +233,26 @@ class UciParams(_Section):
     zero_tol: float = Field(gt=0.0, lt=1.0)
 
 
+class ClusteringParams(_Section):
+    """The ``uci_clustering`` stage: CGPLVM against GP-LVM and scikit-learn clustering (thesis §3.l, Tables 0.7-0.8)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    datasets: list[Literal["iris", "wine", "vowel", "balance"]] = Field(min_length=1)
+    splits: int = Field(ge=1, le=1000)
+    cv_folds: int = Field(ge=2, le=20)
+    standardise_grid: list[bool] = Field(min_length=1)
+    pca_grid: list[Annotated[int, Field(ge=0, le=20)]] = Field(min_length=1)
+    latent_grid: list[Annotated[int, Field(ge=2, le=20)]] = Field(min_length=1)
+    inducing_per_cluster: list[Annotated[int, Field(ge=1, le=20)]] = Field(min_length=1)
+    beta_grid: list[Annotated[float, Field(gt=0.0)]] = Field(min_length=1)
+    ap_damping: list[Annotated[float, Field(ge=0.5, lt=1.0)]] = Field(min_length=1)
+    birch_threshold: list[Annotated[float, Field(gt=0.0)]] = Field(min_length=1)
+    meanshift_quantile: list[Annotated[float, Field(gt=0.0, le=1.0)]] = Field(min_length=1)
+    n_restarts: int = Field(ge=1, le=50)
+    max_iter: int = Field(ge=1)
+
+
 class SimilarityParams(_Section):
     """The ``similarity`` stage: feature importance, the KL map of affordances, painted parts (thesis §4.f.3–4.f.5)."""
 
@@ -260,6 +280,7 @@ class Params(_Section):
     affordances: AffordanceParams
     uci: UciParams
     similarity: SimilarityParams
+    uci_clustering: ClusteringParams
     report: ReportParams
 
 

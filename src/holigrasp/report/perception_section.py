@@ -14,6 +14,7 @@ from holigrasp.features.stack import read_feature_groups
 from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.report.document import Report
+from holigrasp.report.images import crop_painted
 
 
 def add_segmentation_section(report: Report, quality_path: Path) -> None:
@@ -40,13 +41,6 @@ def add_segmentation_section(report: Report, quality_path: Path) -> None:
         ax.legend()
         report.figure(fig, "segmentation_iou", f"Segmentation IoU over {len(ok)} captures "
                       f"(median {ok.iou.median():.2f}; with depth {ok.iou_with_depth.median():.2f}).")  # fmt: skip
-
-
-def _paint(shape, pixels, colours, background=230):
-    image = np.full((*shape, 3), background, dtype=np.uint8)
-    image[pixels[:, 1], pixels[:, 0]] = colours
-    v, u = pixels[:, 1], pixels[:, 0]
-    return image[max(v.min() - 4, 0) : v.max() + 5, max(u.min() - 4, 0) : u.max() + 5]
 
 
 def add_features_section(
@@ -83,9 +77,9 @@ def add_features_section(
         w = words[words.capture_id == capture_id].sort_values("point")
         pixels = cloud["pixels"]
         images = [
-            _paint(frame.rgb.shape[:2], pixels, frame.rgb[pixels[:, 1], pixels[:, 0]]),
-            _paint(frame.rgb.shape[:2], pixels, palette[w.colour.to_numpy()]),
-            *[_paint(frame.rgb.shape[:2], pixels, (np.array(cmap(w[g].to_numpy() % 20))[:, :3] * 255).astype(np.uint8))
+            crop_painted(frame.rgb.shape[:2], pixels, frame.rgb[pixels[:, 1], pixels[:, 0]]),
+            crop_painted(frame.rgb.shape[:2], pixels, palette[w.colour.to_numpy()]),
+            *[crop_painted(frame.rgb.shape[:2], pixels, (np.array(cmap(w[g].to_numpy() % 20))[:, :3] * 255).astype(np.uint8))
               for g in (fpfh[0], fpfh[-1])],
         ]  # fmt: skip
         for ax, image, title in zip(row_axes, images, columns, strict=True):

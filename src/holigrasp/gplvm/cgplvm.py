@@ -1,0 +1,287 @@
+"""CGPLVM: simultaneous clustering and dimensionality reduction (thesis §3.k), scikit-learn style.
+
+A sparse GP-LVM (MAP fit of the latent points X, the inducing inputs Z and the kernel and noise
+hyper-parameters on Titsias' bound, :mod:`holigrasp.gplvm.bound`) with the diagonal
+inducing-point prior of eq. 38 (precision ``beta``; ``beta = 0`` is the plain sparse GP-LVM,
+the thesis's "GP-LVM" baseline).
+
+Choices where the thesis is silent or ambiguous:
+
+* Y is centred (the GP has a zero mean); scaling is left to the caller (a pipeline).
+* Initialisation: X from PCA of Y scaled to unit variance per latent dimension (as GPy does);
+  Z a random subset of those points; s² the mean variance of Y, ℓ = 1, σ² = 0.1 s². The fit
+  is repeated from ``n_restarts`` draws of Z (and small jitter on X) and the restart with the
+  highest objective (bound + log prior) kept — the thesis notes the sensitivity to
+  initialisation. L-BFGS-B (scipy) on the exact gradient (JAX, compiled once per problem
+  shape); a parameter set whose Cholesky fails (NaN) scores −∞ so the line search backs off.
+* Cluster assignment (hard): each point to the inducing point its kernel row K_nM is largest
+  for. Soft: per cluster the largest kernel value to its inducing points, normalised over the
+  clusters (so the soft and hard assignments agree on the most likely cluster).
+* Agglomerative merging (§3.k.2): inducing-point pairs in order of decreasing K_MM entry, each
+  merge joining the two pairs' clusters, until ``n_clusters`` clusters own training points;
+  inducing points that own none join the cluster they correlate with most. The thesis says
+  "according to the covariance matrix K_MN" for a correlation between inducing points; we read
+  it as the inducing points' own kernel matrix K_MM.
+* New points: their latent positions maximise the predictive likelihood of the trained sparse GP
+  (mean σ⁻² K_xM Σ K_MN Y, variance k(x,x) − K_xM K_MM⁻¹ K_Mx + K_xM Σ K_Mx + σ², eq. 29 with
+  eq. 31–32), each started from the latent point of its nearest training point in data space;
+  the model itself is not refitted.
+* ``aic()`` is eq. 41 with the prior's log-likelihood: 2 q M − 2 log p(Z).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from numbers import Integral, Real
+
+import jax
+import jax.numpy as anp
+import numpy as np
+from jax.scipy.linalg import solve_triangular
+from scipy.optimize import minimize
+from sklearn.base import BaseEstimator, ClusterMixin, TransformerMixin, _fit_context
+from sklearn.decomposition import PCA
+from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from holigrasp.gplvm.bound import clustering_log_prior, rbf, titsias_bound
+
+
+class _Layout:
+    """Packing of (X, Z, log s², log ℓ, log σ²) into one flat vector."""
+
+    def __init__(self, n: int, m: int, q: int):
+        self.n, self.m, self.q = n, m, q
+        self.size = n * q + m * q + 1 + q + 1
+
+    def unpack(self, theta):
+        n, m, q = self.n, self.m, self.q
+        X = anp.reshape(theta[: n * q], (n, q))
+        Z = anp.reshape(theta[n * q : n * q + m * q], (m, q))
+        rest = theta[n * q + m * q :]
+        return X, Z, rest[0], rest[1 : 1 + q], rest[1 + q]
+
+    @staticmethod
+    def pack(X, Z, log_variance, log_lengthscales, log_noise) -> np.ndarray:
+        return np.concatenate([X.ravel(), Z.ravel(), [log_variance], log_lengthscales, [log_noise]])
+
+
+@lru_cache(maxsize=64)
+def _compiled_objective(n: int, m: int, q: int):
+    """jit-compiled ``(theta, Y, beta, jitter) -> (−objective, gradient)`` for one problem shape."""
+    layout = _Layout(n, m, q)
+
+    def negative(theta, Y, beta, jitter):
+        X, Z, log_var, log_ell, log_noise = layout.unpack(theta)
+        bound = titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter)
+        return -(bound + clustering_log_prior(Z, log_var, log_ell, beta))
+
+    return jax.jit(jax.value_and_grad(negative))
+
+
+@lru_cache(maxsize=64)
+def _compiled_predictive(n: int, d: int, m: int, q: int):
+    """jit-compiled negative predictive log-likelihood of n new points (and its gradient) for one shape.
+
+    Mean ``K_xM W`` with W = Σ K_MN Y / σ², variance ``s² − ‖L_mm⁻¹ K_Mx‖² + ‖L_Σ⁻¹ K_Mx‖² + σ²``
+    (eq. 29 with q(f_M) of eq. 31–32; L_Σ is the Cholesky factor of Σ⁻¹ = K_MM + K_MN K_NM / σ²).
+    """
+
+    def negative(flat, Y, Z, W, L_mm, L_sigma, log_var, log_ell, noise):
+        Ksm = rbf(anp.reshape(flat, (n, q)), Z, log_var, log_ell)
+        a = solve_triangular(L_mm, Ksm.T, lower=True)
+        b = solve_triangular(L_sigma, Ksm.T, lower=True)
+        var = anp.exp(log_var) - anp.sum(a**2, 0) + anp.sum(b**2, 0) + noise
+        return 0.5 * anp.sum((Y - anp.dot(Ksm, W)) ** 2 / var[:, None]) + 0.5 * d * anp.sum(anp.log(var))
+
+    return jax.jit(jax.value_and_grad(negative))
+
+
+def _scipy_objective(fun, *args):
+    """``theta -> (value, grad)`` in float64 NumPy for scipy; NaN or ∞ (a failed Cholesky) reads as a very bad point."""
+
+    def wrapped(theta):
+        value, grad = fun(theta, *args)
+        value, grad = float(value), np.asarray(grad, dtype=np.float64)
+        if not np.isfinite(value) or not np.all(np.isfinite(grad)):
+            return 1e25, np.zeros_like(theta)
+        return value, grad
+
+    return wrapped
+
+
+def merge_inducing(Kmm: np.ndarray, owners: np.ndarray, n_clusters: int) -> np.ndarray:
+    """(M,) cluster of every inducing point after agglomerative merging (module docstring).
+
+    ``owners`` is the inducing point of each training point. Clusters are numbered by their
+    smallest inducing index, so the labelling is deterministic.
+    """
+    m = len(Kmm)
+    parent = list(range(m))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    occupied = set(np.unique(owners).tolist())
+
+    def count():
+        return len({find(i) for i in occupied})
+
+    iu, ju = np.triu_indices(m, 1)
+    order = np.lexsort((ju, iu, -Kmm[iu, ju]))  # strongest correlation first, ties by index
+    for p in order:
+        if count() <= n_clusters:
+            break
+        a, b = find(iu[p]), find(ju[p])
+        if a != b:
+            parent[max(a, b)] = min(a, b)
+    roots = np.array([find(i) for i in range(m)])
+    owned = {roots[i] for i in occupied}
+    for i in range(m):  # inducing points whose cluster owns no training point join their best-correlated cluster
+        if roots[i] not in owned:
+            candidates = [j for j in range(m) if roots[j] in owned]
+            roots[i] = roots[max(candidates, key=lambda j: (Kmm[i, j], -j))]
+    names = {root: k for k, root in enumerate(sorted(set(roots.tolist())))}
+    return np.array([names[r] for r in roots])
+
+
+class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
+    """Sparse GP-LVM with the diagonal inducing-point prior (thesis eq. 30–38).
+
+    Parameters
+    ----------
+    n_clusters : int, default=3
+    n_components : int, default=2
+        q, the latent dimension.
+    n_inducing : int, default=10
+        M; at least ``n_clusters``.
+    beta : float, default=1.0
+        Precision of the clustering prior (0: plain sparse GP-LVM).
+    n_restarts : int, default=3
+    max_iter : int, default=300
+        L-BFGS iterations per restart.
+    jitter : float, default=1e-6
+        Added to K_MM's diagonal.
+    random_state : int, RandomState or None
+
+    Attributes
+    ----------
+    latent_ (N, q), inducing_ (M, q), variance_, lengthscales_ (q,), noise_, objective_ (bound + log prior),
+    bound_, log_prior_, inducing_clusters_ (M,), labels_ (N,), mean_ (D,).
+    """
+
+    _parameter_constraints: dict = {
+        "n_clusters": [Interval(Integral, 1, None, closed="left")],
+        "n_components": [Interval(Integral, 1, None, closed="left")],
+        "n_inducing": [Interval(Integral, 1, None, closed="left")],
+        "beta": [Interval(Real, 0, None, closed="left")],
+        "n_restarts": [Interval(Integral, 1, None, closed="left")],
+        "max_iter": [Interval(Integral, 1, None, closed="left")],
+        "jitter": [Interval(Real, 0, None, closed="left")],
+        "random_state": ["random_state"],
+    }
+
+    def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, n_restarts=3, max_iter=300,
+                 jitter=1e-6, random_state=None):  # fmt: skip
+        self.n_clusters = n_clusters
+        self.n_components = n_components
+        self.n_inducing = n_inducing
+        self.beta = beta
+        self.n_restarts = n_restarts
+        self.max_iter = max_iter
+        self.jitter = jitter
+        self.random_state = random_state
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, Y, y=None):
+        """Fit latent points, inducing inputs and hyper-parameters to (N, D) data Y."""
+        Y = validate_data(self, Y, dtype=np.float64, ensure_min_samples=2)
+        n, dim = Y.shape
+        q, m = self.n_components, self.n_inducing
+        if m > n:
+            raise ValueError(f"n_inducing ({m}) cannot exceed the number of samples ({n})")
+        if self.n_clusters > m:
+            raise ValueError(f"n_clusters ({self.n_clusters}) cannot exceed n_inducing ({m})")
+        if q > dim:
+            raise ValueError(f"n_components ({q}) cannot exceed the number of features ({dim})")
+        rng = check_random_state(self.random_state)
+        self.mean_ = Y.mean(0)
+        Yc = Y - self.mean_
+        X0 = PCA(n_components=q, random_state=rng).fit_transform(Yc)
+        X0 = X0 / np.where(X0.std(0) > 0, X0.std(0), 1.0)
+        variance = float(max(Yc.var(0).mean(), 1e-12))
+        layout = _Layout(n, m, q)
+        fun = _scipy_objective(_compiled_objective(n, m, q), Yc, float(self.beta), float(self.jitter))
+        best = None
+        for restart in range(self.n_restarts):
+            X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
+            Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
+            theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.zeros(q), np.log(0.1 * variance))
+            result = minimize(fun, theta0, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
+            if best is None or result.fun < best.fun:
+                best = result
+        X, Z, log_var, log_ell, log_noise = layout.unpack(best.x)
+        self.latent_, self.inducing_ = np.array(X), np.array(Z)
+        self.variance_, self.lengthscales_, self.noise_ = (
+            float(np.exp(log_var)),
+            np.exp(log_ell),
+            float(np.exp(log_noise)),
+        )
+        self.bound_ = float(titsias_bound(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter)))
+        self.log_prior_ = float(clustering_log_prior(Z, log_var, log_ell, float(self.beta)))
+        self.objective_ = self.bound_ + self.log_prior_
+        self.n_iter_ = int(best.nit)
+        self._train = Yc
+        Kmm = self._kernel(self.inducing_, self.inducing_)
+        owners = self._kernel(self.latent_, self.inducing_).argmax(1)
+        self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters)
+        self.labels_ = self.inducing_clusters_[owners]
+        return self
+
+    def _kernel(self, A, B) -> np.ndarray:
+        return np.asarray(rbf(A, B, np.log(self.variance_), np.log(self.lengthscales_)))
+
+    def transform(self, Y):
+        """(N, q) latent positions of new data under the trained model (module docstring)."""
+        check_is_fitted(self)
+        Y = validate_data(self, Y, reset=False, dtype=np.float64)
+        Yc = Y - self.mean_
+        nearest = ((Yc[:, None, :] - self._train[None, :, :]) ** 2).sum(2).argmin(1)
+        Z, noise = self.inducing_, self.noise_
+        Kmm = self._kernel(Z, Z) + self.jitter * np.eye(len(Z))
+        Kmn = self._kernel(Z, self.latent_)
+        Sigma_inv = Kmm + Kmn @ Kmn.T / noise
+        constants = (Yc, Z, np.linalg.solve(Sigma_inv, Kmn @ self._train) / noise, np.linalg.cholesky(Kmm),
+                     np.linalg.cholesky(Sigma_inv), np.log(self.variance_), np.log(self.lengthscales_), noise)  # fmt: skip
+        fun = _scipy_objective(_compiled_predictive(*Yc.shape, len(Z), self.n_components), *constants)
+        start = self.latent_[nearest].ravel()
+        result = minimize(fun, start, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
+        return result.x.reshape(-1, self.n_components)
+
+    def predict_latent(self, latent) -> np.ndarray:
+        """Hard cluster labels of (N, q) latent points."""
+        return self.inducing_clusters_[self._kernel(np.asarray(latent, float), self.inducing_).argmax(1)]
+
+    def predict_proba_latent(self, latent) -> np.ndarray:
+        """(N, n_clusters) soft assignment of latent points: per cluster, the largest kernel value between the
+        point and the cluster's inducing points, normalised over clusters (its argmax is the hard label)."""
+        K = self._kernel(np.asarray(latent, float), self.inducing_)
+        out = np.stack([K[:, self.inducing_clusters_ == c].max(1) for c in range(self.inducing_clusters_.max() + 1)], 1)
+        return out / np.maximum(out.sum(1, keepdims=True), 1e-300)
+
+    def predict(self, Y):
+        """Hard cluster labels of new data (latent positions by :meth:`transform`)."""
+        return self.predict_latent(self.transform(Y))
+
+    def predict_proba(self, Y):
+        """Soft cluster assignment of new data."""
+        return self.predict_proba_latent(self.transform(Y))
+
+    def aic(self) -> float:
+        """Eq. 41: 2 q M − 2 log p(Z) (the prior's log-likelihood; the bound would drown it)."""
+        check_is_fitted(self)
+        return 2.0 * self.n_components * self.n_inducing - 2.0 * self.log_prior_

@@ -1,0 +1,278 @@
+"""The clustering experiments of thesis §3.l (Tables 0.5, 0.7, 0.8): CGPLVM against GP-LVM and scikit-learn.
+
+For one dataset and one random stratified split:
+
+* **labelled, 30/70**: the parameters of every method are chosen by ``cv_folds``-fold
+  cross-validation on the 30 % training part, scored by the AMI of (fold-training labels +
+  predicted held-out labels) against the truth over the whole training part, as §3.l.1 does;
+  the chosen setting is refitted on the training part;
+* **unlabelled, 70/30**: no labels for selection. Baselines and GP-LVM are chosen by the
+  Calinski–Harabasz index (CHI) of their training partition, CGPLVM by the AIC of eq. 41
+  (lowest). CHI and AIC need no held-out part, so each setting is fitted once on the whole
+  training part rather than over folds (our simplification of "five-fold cross-validation").
+  CHI is computed on the standardised training data, one space for every method and setting.
+
+Both report the AMI of (training labels + predicted test labels) against the truth on train +
+test, the AMI on the training part alone, and the training CHI. Latent dimension settings:
+``d2`` (PPCA to 2 dimensions for the baselines, q = 2 for the GP-LVMs) and ``d_ge2`` (the
+baselines' PPCA dimension cross-validated in ``pca_grid``, 0 = none; q in ``latent_grid``).
+Preprocessing (Table 0.5) is cross-validated for the baselines (none or standardisation);
+the GP-LVMs always standardise. Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the
+true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
+Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
+training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from dataclasses import dataclass
+from itertools import product
+
+import numpy as np
+import pyarrow as pa
+from sklearn.base import BaseEstimator, ClusterMixin
+from sklearn.cluster import (
+    AffinityPropagation,
+    AgglomerativeClustering,
+    Birch,
+    MeanShift,
+    MiniBatchKMeans,
+    estimate_bandwidth,
+)
+from sklearn.decomposition import PCA
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.metrics import adjusted_mutual_info_score, calinski_harabasz_score
+from sklearn.mixture import GaussianMixture
+from sklearn.model_selection import StratifiedKFold
+from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
+
+from holigrasp.gplvm.cgplvm import CGPLVM
+
+METHODS = ("gplvm", "cgplvm", "ap", "ward", "birch", "gmm", "mbkm", "ms")
+LATENT = ("d2", "d_ge2")
+EXPERIMENTS = ("labelled_30_70", "unlabelled_70_30")
+TRAIN_SIZE = {"labelled_30_70": 0.3, "unlabelled_70_30": 0.7}
+
+# the tables of the ``uci_clustering`` stage
+RESULTS = pa.schema([("experiment", pa.string()), ("latent", pa.string()), ("dataset", pa.string()),
+                     ("split", pa.int32()), ("method", pa.string()), ("ami", pa.float64()),
+                     ("ami_train", pa.float64()), ("chi_train", pa.float64()), ("setting", pa.string())])  # fmt: skip
+LATENT_POINTS = pa.schema([("dataset", pa.string()), ("kind", pa.string()), ("index", pa.int32()),
+                           ("z1", pa.float64()), ("z2", pa.float64()), ("cluster", pa.int32()),
+                           ("label", pa.string())])  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ClusteringSettings:
+    """Hyper-parameter grids (the ``uci_clustering`` section of params.yaml)."""
+
+    cv_folds: int
+    standardise_grid: tuple[bool, ...]
+    pca_grid: tuple[int, ...]
+    latent_grid: tuple[int, ...]
+    inducing_per_cluster: tuple[int, ...]
+    beta_grid: tuple[float, ...]
+    ap_damping: tuple[float, ...]
+    birch_threshold: tuple[float, ...]
+    meanshift_quantile: tuple[float, ...]
+    n_restarts: int
+    max_iter: int
+
+
+class NearestCentroidWard(ClusterMixin, BaseEstimator):
+    """Ward agglomerative clustering; ``predict`` sends a point to the nearest training-cluster centroid."""
+
+    def __init__(self, n_clusters=3):
+        self.n_clusters = n_clusters
+
+    def fit(self, X, y=None):
+        self.labels_ = AgglomerativeClustering(self.n_clusters, linkage="ward").fit_predict(X)
+        self.centroids_ = np.stack([X[self.labels_ == c].mean(0) for c in range(self.labels_.max() + 1)])
+        return self
+
+    def predict(self, X):
+        return ((X[:, None, :] - self.centroids_[None]) ** 2).sum(2).argmin(1)
+
+
+class QuantileMeanShift(ClusterMixin, BaseEstimator):
+    """Mean Shift with the bandwidth estimated at a quantile of the pairwise distances (Table 0.5)."""
+
+    def __init__(self, quantile=0.3):
+        self.quantile = quantile
+
+    def fit(self, X, y=None):
+        bandwidth = max(float(estimate_bandwidth(X, quantile=self.quantile)), 1e-6)
+        self.model_ = MeanShift(bandwidth=bandwidth, bin_seeding=True, cluster_all=True).fit(X)
+        if len(self.model_.cluster_centers_) == 0:  # bin seeding found no seed: fall back to every point
+            self.model_ = MeanShift(bandwidth=bandwidth, cluster_all=True).fit(X)
+        self.labels_ = self.model_.labels_
+        return self
+
+    def predict(self, X):
+        return self.model_.predict(X)
+
+
+def _clusterer(method: str, setting: dict, k: int, seed: int):
+    if method == "ap":
+        return AffinityPropagation(damping=setting["damping"], random_state=seed, max_iter=400)
+    if method == "ward":
+        return NearestCentroidWard(k)
+    if method == "birch":
+        return Birch(threshold=setting["threshold"], n_clusters=k)
+    if method == "gmm":
+        return GaussianMixture(k, covariance_type="full", random_state=seed, reg_covar=1e-5)
+    if method == "mbkm":
+        return MiniBatchKMeans(k, random_state=seed, n_init=3)
+    if method == "ms":
+        return QuantileMeanShift(setting["quantile"])
+    raise ValueError(f"unknown clustering method {method!r}")
+
+
+def build(method: str, setting: dict, k: int, settings: ClusteringSettings, seed: int) -> Pipeline:
+    """A pipeline (preprocessing, PPCA, clusterer) or (standardise, GP-LVM) for one setting."""
+    if method in ("gplvm", "cgplvm"):
+        model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"], beta=setting["beta"],
+                       n_restarts=settings.n_restarts, max_iter=settings.max_iter, random_state=seed)  # fmt: skip
+        return Pipeline([("scale", StandardScaler()), ("model", model)])
+    steps = [("scale", StandardScaler())] if setting["standardise"] else []
+    if setting["pca"]:
+        steps.append(("pca", PCA(setting["pca"], random_state=seed)))
+    return Pipeline([*steps, ("model", _clusterer(method, setting, k, seed))])
+
+
+def grid(method: str, latent: str, k: int, dim: int, settings: ClusteringSettings) -> list[dict]:
+    """The settings tried for one method and latent-dimension setting (Table 0.5 ranges)."""
+    if method in ("gplvm", "cgplvm"):
+        latents = [2] if latent == "d2" else [q for q in settings.latent_grid if q <= dim]
+        betas = [0.0] if method == "gplvm" else list(settings.beta_grid)
+        return [{"latent": q, "inducing": r * k, "beta": b}
+                for q, r, b in product(latents, settings.inducing_per_cluster, betas)]  # fmt: skip
+    pcas = [min(2, dim)] if latent == "d2" else sorted({p for p in settings.pca_grid if p < dim})
+    extra = {"ap": [{"damping": v} for v in settings.ap_damping],
+             "birch": [{"threshold": v} for v in settings.birch_threshold],
+             "ms": [{"quantile": v} for v in settings.meanshift_quantile]}.get(method, [{}])  # fmt: skip
+    return [{"standardise": s, "pca": p, **e} for s, p, e in product(settings.standardise_grid, pcas, extra)]
+
+
+def training_labels(model: Pipeline, Y: np.ndarray) -> np.ndarray:
+    step = model[-1]
+    return step.labels_ if hasattr(step, "labels_") else model.predict(Y)
+
+
+def chi(Y_standardised: np.ndarray, labels: np.ndarray) -> float:
+    """Calinski–Harabasz index; −∞ when the partition has one cluster or one point per cluster."""
+    n_labels = len(np.unique(labels))
+    return float(calinski_harabasz_score(Y_standardised, labels)) if 1 < n_labels < len(labels) else -np.inf
+
+
+class _Fits:
+    """Fits of one split, memoised: the ``d2`` settings reappear in the ``d_ge2`` grids."""
+
+    def __init__(self, k: int, settings: ClusteringSettings, seed: int):
+        self.k, self.settings, self.seed, self.memo = k, settings, seed, {}
+
+    def fit(self, method: str, setting: dict, Y: np.ndarray, part: str):
+        """(model, training labels) of ``setting`` fitted on ``Y``, named ``part`` (a fold or the training part)."""
+        key = (method, json.dumps(setting, sort_keys=True), part)
+        if key not in self.memo:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                warnings.simplefilter("ignore", UserWarning)
+                model = build(method, setting, self.k, self.settings, self.seed).fit(Y)
+            self.memo[key] = (model, training_labels(model, Y))
+        return self.memo[key]
+
+
+def _predict(model, Y):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return model.predict(Y)
+
+
+def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
+    """The setting with the best mean cross-validated AMI (first wins ties)."""
+    folds = list(StratifiedKFold(fits.settings.cv_folds, shuffle=True, random_state=fits.seed).split(Y, y))
+    scores = []
+    for setting in candidates:
+        fold_scores = []
+        for i, (a, b) in enumerate(folds):
+            model, labels = fits.fit(method, setting, Y[a], f"fold{i}")
+            fold_scores.append(adjusted_mutual_info_score(np.r_[y[a], y[b]], np.r_[labels, _predict(model, Y[b])]))
+        scores.append(float(np.mean(fold_scores)))
+    return candidates[int(np.argmax(scores))]
+
+
+def select_unlabelled(method, candidates, fits: _Fits, Y) -> dict:
+    """The setting with the best CHI (baselines, GP-LVM) or lowest AIC (CGPLVM) when fitted on Y."""
+    standardised = StandardScaler().fit_transform(Y)
+    scores = []
+    for setting in candidates:
+        model, labels = fits.fit(method, setting, Y, "train")
+        scores.append(-model[-1].aic() if method == "cgplvm" else chi(standardised, labels))
+    return candidates[int(np.argmax(scores))]
+
+
+def evaluate_split(experiment, Y, y, train, test, settings: ClusteringSettings, seed: int) -> list[dict]:
+    """Rows (latent, method, ami, ami_train, chi_train, setting) for one split of one experiment."""
+    k = len(np.unique(y))
+    dim = Y.shape[1]
+    Yt, yt = Y[train], y[train]
+    standardised = StandardScaler().fit_transform(Yt)
+    fits = _Fits(k, settings, seed)
+    rows = []
+    for latent, method in product(LATENT, METHODS):
+        candidates = grid(method, latent, k, dim, settings)
+        if experiment == "labelled_30_70":
+            setting = select_labelled(method, candidates, fits, Yt, yt)
+        else:
+            setting = select_unlabelled(method, candidates, fits, Yt)
+        model, labels = fits.fit(method, setting, Yt, "train")
+        predicted = _predict(model, Y[test])
+        rows.append({
+            "latent": latent, "method": method,
+            "ami": float(adjusted_mutual_info_score(np.r_[yt, y[test]], np.r_[labels, predicted])),
+            "ami_train": float(adjusted_mutual_info_score(yt, labels)),
+            "chi_train": chi(standardised, labels),
+            "setting": json.dumps(setting, sort_keys=True),
+        })  # fmt: skip
+    return rows
+
+
+def _table(rows: str) -> dict:
+    """Parse ``method: d2 iris wine vowel balance | d_ge2 iris wine vowel balance`` lines (AMI on train + test)."""
+    out = {latent: {d: {} for d in ("iris", "wine", "vowel", "balance")} for latent in LATENT}
+    for line in rows.strip().splitlines():
+        method, values = line.split(":")
+        for latent, part in zip(LATENT, values.split("|"), strict=True):
+            for dataset, value in zip(("iris", "wine", "vowel", "balance"), part.split(), strict=True):
+                out[latent][dataset][method.strip()] = float(value)
+    return out
+
+
+# Thesis Tables 0.7 (labelled, 30/70) and 0.8 (unlabelled, 70/30): mean AMI on train + test over 10 splits,
+# for the four datasets available offline.
+THESIS_AMI = {
+    "labelled_30_70": _table("""
+        gplvm: 0.75 0.79 0.39 0.21 | 0.75 0.77 0.39 0.22
+        cgplvm: 0.77 0.83 0.43 0.25 | 0.74 0.82 0.37 0.22
+        ap: 0.66 0.60 0.41 0.12 | 0.66 0.54 0.42 0.12
+        ward: 0.76 0.75 0.40 0.14 | 0.76 0.78 0.43 0.14
+        birch: 0.71 0.78 0.39 0.18 | 0.74 0.72 0.42 0.18
+        gmm: 0.74 0.75 0.39 0.15 | 0.80 0.77 0.41 0.23
+        mbkm: 0.75 0.82 0.42 0.20 | 0.81 0.84 0.44 0.28
+        ms: 0.62 0.74 0.36 0.12 | 0.65 0.74 0.35 0.20
+    """),
+    "unlabelled_70_30": _table("""
+        gplvm: 0.68 0.55 0.33 0.12 | 0.68 0.28 0.31 0.12
+        cgplvm: 0.67 0.84 0.37 0.15 | 0.66 0.84 0.38 0.15
+        ap: 0.61 0.49 0.39 0.11 | 0.61 0.49 0.43 0.11
+        ward: 0.76 0.78 0.41 0.13 | 0.76 0.78 0.42 0.13
+        birch: 0.73 0.85 0.39 0.14 | 0.73 0.80 0.43 0.14
+        gmm: 0.88 0.83 0.40 0.15 | 0.88 0.87 0.43 0.15
+        mbkm: 0.75 0.87 0.42 0.20 | 0.75 0.88 0.44 0.20
+        ms: 0.66 0.79 0.32 0.12 | 0.66 0.81 0.32 0.12
+    """),
+}

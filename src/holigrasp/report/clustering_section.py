@@ -1,0 +1,84 @@
+"""Report section: CGPLVM and the clustering baselines on UCI data beside thesis Tables 0.7 and 0.8."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from holigrasp.gplvm.protocol import EXPERIMENTS, LATENT, METHODS, THESIS_AMI
+from holigrasp.report.document import Report
+
+NAMES = {"gplvm": "GP-LVM", "cgplvm": "CGPLVM", "ap": "AP", "ward": "Ward", "birch": "Birch", "gmm": "GMM",
+         "mbkm": "MB K-M", "ms": "MS"}  # fmt: skip
+TITLES = {
+    "labelled_30_70": "Table 0.7: labelled, 30/70 (parameters by 5-fold cross-validated AMI)",
+    "unlabelled_70_30": "Table 0.8: unlabelled, 70/30 (parameters by CHI; CGPLVM by AIC, eq. 41)",
+}
+LATENT_TITLES = {"d2": "latent dimension 2", "d_ge2": "latent dimension ≥ 2 (cross-validated)"}
+
+
+def ami_table(results: pd.DataFrame, experiment: str, latent: str) -> tuple[list[str], list[list[str]]]:
+    """Mean AMI on train + test (and on train alone) per method and dataset, ours | thesis; best of a column bold."""
+    part = results[(results.experiment == experiment) & (results.latent == latent)]
+    datasets = list(dict.fromkeys(part.dataset))
+    means = part.groupby(["dataset", "method"])[["ami", "ami_train"]].mean()
+    best = {d: means.loc[d].ami.max() for d in datasets}
+    rows = []
+    for method in METHODS:
+        row = [NAMES[method]]
+        for d in datasets:
+            ami, train = means.loc[(d, method)]
+            cell = f"{ami:.2f} ({train:.2f})"
+            row += [f"**{cell}**" if ami == best[d] else cell, f"{THESIS_AMI[experiment][latent][d][method]:.2f}"]
+        rows.append(row)
+    return ["Method", *[f"{d} {who}" for d in datasets for who in ("ours", "thesis")]], rows
+
+
+def latent_figure(latent: pd.DataFrame) -> plt.Figure:
+    """Per dataset: CGPLVM latent points coloured by cluster, marker by true class, inducing points as crosses."""
+    datasets = list(dict.fromkeys(latent.dataset))
+    fig, axes = plt.subplots(1, len(datasets), figsize=(5 * len(datasets), 4.4), squeeze=False)
+    markers = "os^vD<>phx*+"
+    for ax, dataset in zip(axes[0], datasets, strict=True):
+        frame = latent[latent.dataset == dataset]
+        points, inducing = frame[frame.kind == "point"], frame[frame.kind == "inducing"]
+        for i, (label, group) in enumerate(points.groupby("label", sort=True)):
+            ax.scatter(group.z1, group.z2, c=group.cluster, cmap="tab10", vmin=0, vmax=9, s=14,
+                       marker=markers[i % len(markers)], label=f"class {label}")  # fmt: skip
+        ax.scatter(inducing.z1, inducing.z2, c="black", marker="X", s=90, label="inducing points")
+        ax.set_title(f"{dataset}: CGPLVM latent space (colour = cluster)", fontsize=10)
+        ax.set_xlabel("latent 1")
+        ax.set_ylabel("latent 2")
+        ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def add_clustering_section(report: Report, results_path: Path, latent_path: Path) -> None:
+    results = pd.read_parquet(results_path)
+    report.heading("Clustering: CGPLVM on UCI data")
+    report.text(
+        f"Thesis §3.l: {results.split.nunique()} random stratified splits per dataset and experiment. CGPLVM is a sparse "
+        "GP-LVM (Titsias' bound, ARD RBF kernel, MAP over latent points, inducing inputs and hyper-parameters, "
+        "L-BFGS from PCA with restarts) with the diagonal inducing-point prior of eq. 38 sharing the kernel's "
+        "hyper-parameters; GP-LVM is the same model with β = 0. Points go to the inducing point they correlate with "
+        "most, inducing points are merged agglomeratively down to the true number of clusters, and test points get "
+        "latent positions by maximising the trained model's predictive likelihood. Baselines are scikit-learn's with "
+        "the Table 0.5 ranges, PPCA (scikit-learn PCA) and optional standardisation. Cells: mean AMI of training labels "
+        "plus predicted test labels (AMI on the training part alone); the thesis's train + test AMI beside it. "
+        "Olivetti, UMist and Gesture are not available offline and are left out."
+    )
+    for experiment in EXPERIMENTS:
+        for latent in LATENT:
+            if not ((results.experiment == experiment) & (results.latent == latent)).any():
+                continue
+            report.heading(f"{TITLES[experiment]}, {LATENT_TITLES[latent]}", 3)
+            report.table(*ami_table(results, experiment, latent), caption="the best mean of each dataset in bold")
+    report.figure(latent_figure(pd.read_parquet(latent_path)), "cgplvm_latent",
+                  "CGPLVM fitted to each whole standardised dataset with the setting the labelled experiment chose most "
+                  "often: latent points coloured by their cluster, marker by true class; black crosses: inducing points.")  # fmt: skip

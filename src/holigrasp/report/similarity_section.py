@@ -1,0 +1,136 @@
+"""Report section: what grounds each affordance (feature importance, painted parts, the KL map, Table 0.10)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from holigrasp.io.capture_index import read_capture
+from holigrasp.perception.clouds import read_cloud
+from holigrasp.report.document import Report
+from holigrasp.report.images import crop_painted
+from holigrasp.similarity.painting import red_blue
+
+PER_FIGURE = 6  # affordances per importance / painting figure
+
+
+def _chunks(items: list[str], size: int) -> list[list[str]]:
+    return [items[i : i + size] for i in range(0, len(items), size)]
+
+
+def importance_figure(importance: pd.DataFrame, labels: list[str]) -> plt.Figure:
+    """Per label: bars of each group's share of ‖L‖ (left axis) and its within-group KL to uniform (right axis)."""
+    groups = list(dict.fromkeys(importance.group))
+    x = np.arange(len(groups))
+    fig, axes = plt.subplots(len(labels), 1, figsize=(10, 2.4 * len(labels)), squeeze=False, sharex=True)
+    for ax, label in zip(axes[:, 0], labels, strict=True):
+        frame = importance[importance.label == label].set_index("group").loc[groups]
+        ax.bar(x - 0.2, frame.share, 0.4, color="tab:blue", label="share of the magnitude")
+        ax.set_ylabel("share", color="tab:blue")
+        twin = ax.twinx()
+        twin.bar(x + 0.2, frame.kl_uniform, 0.4, color="tab:orange", label="KL to uniform")
+        twin.set_ylabel("KL (nats)", color="tab:orange")
+        ax.set_title(label, fontsize=10, loc="left")
+    axes[-1, 0].set_xticks(x, groups, rotation=45, ha="right")
+    fig.tight_layout()
+    return fig
+
+
+def kl_heatmap(kl: pd.DataFrame, labels: list[str]) -> plt.Figure:
+    """KL(row ‖ column) on a log colour scale; the diagonal (0) left blank."""
+    matrix = kl.pivot(index="source", columns="target", values="kl").reindex(index=labels, columns=labels)
+    fig, ax = plt.subplots(figsize=(9, 8))
+    image = ax.imshow(np.log10(matrix.to_numpy(dtype=float)), cmap="viridis")
+    ax.set_xticks(range(len(labels)), labels, rotation=90, fontsize=8)
+    ax.set_yticks(range(len(labels)), labels, fontsize=8)
+    ax.set_xlabel("q (target)")
+    ax.set_ylabel("p (source)")
+    fig.colorbar(image, ax=ax, label="log10 KL(p ‖ q)")
+    fig.tight_layout()
+    return fig
+
+
+def neighbour_table(neighbours: pd.DataFrame, thesis: dict[str, tuple[str, ...]], n: int) -> list[list[str]]:
+    """Rows: label, our n nearest (a neighbour also in the thesis's row in bold), the thesis's, overlap."""
+    rows = []
+    for _, row in neighbours.iterrows():
+        ours = [row[f"neighbour_{i}"] for i in range(1, n + 1)]
+        theirs = thesis.get(row.label, ())
+        rows.append([row.label, *[f"**{b}**" if b in theirs else b for b in ours], ", ".join(theirs),
+                     len(set(ours) & set(theirs))])  # fmt: skip
+    return rows
+
+
+def painted_figure(painted: pd.DataFrame, labels: list[str], clouds: Path, captures_path: Path) -> plt.Figure:
+    """Rows: labels; columns: each painted capture as the camera saw it, red = important, blue = not."""
+    captures = pd.read_parquet(captures_path).set_index("capture_id", drop=False)
+    width = max(painted[painted.label.isin(labels)].groupby("label").capture_id.nunique())
+    fig, axes = plt.subplots(len(labels), width, figsize=(2.8 * width, 2.6 * len(labels)), squeeze=False)
+    for row_axes, label in zip(axes, labels, strict=True):
+        frame = painted[painted.label == label]
+        ids = list(dict.fromkeys(frame.capture_id))
+        for ax, capture_id in zip(row_axes, ids + [None] * (width - len(ids)), strict=True):
+            ax.axis("off")
+            if capture_id is None:
+                continue
+            cloud, _ = read_cloud(clouds, capture_id)
+            shape = read_capture(captures_path, captures.loc[capture_id]).rgb.shape[:2]
+            scores = frame[frame.capture_id == capture_id].sort_values("point").score.to_numpy()
+            ax.imshow(crop_painted(shape, cloud["pixels"], red_blue(scores)))
+            ax.set_title(f"{label}\n{capture_id}" if capture_id == ids[0] else capture_id, fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def add_similarity_section(report: Report, kind: str, directory: Path, metrics_path: Path, thesis: dict,
+                           clouds: Path, captures_path: Path) -> None:  # fmt: skip
+    """The section for one label kind (``affordance``), from the ``similarity`` stage's outputs in ``directory``."""
+    importance = pd.read_parquet(directory / f"{kind}_importance.parquet")
+    kl = pd.read_parquet(directory / f"{kind}_kl.parquet")
+    neighbours = pd.read_parquet(directory / f"{kind}_neighbours.parquet")
+    painted = pd.read_parquet(directory / f"{kind}_painted.parquet")
+    metrics = json.loads(metrics_path.read_text())
+    labels = neighbours.label.tolist()
+    n = metrics["table_0_10"]["neighbours"]
+    title = kind.capitalize()
+    report.heading(f"What grounds each {kind}")
+    report.text(
+        f"From the learned L of every random split: the column magnitudes averaged over the splits and normalised "
+        f"(thesis §4.f.3). Left bars: each feature group's share of the total magnitude; right bars: the KL divergence "
+        f"of the group's normalised magnitudes to a uniform distribution (0 = spread evenly over the group's columns, "
+        f"ln n = all on one). Thesis figs 0.25–0.27 show six affordances; here all {len(labels)}."
+    )
+    for i, chunk in enumerate(_chunks(labels, PER_FIGURE)):
+        report.figure(importance_figure(importance, chunk), f"{kind}_importance_{i}",
+                      f"Feature-group importance: {', '.join(chunk)}.")  # fmt: skip
+    report.heading("Parts that matter (eq. 44)", 3)
+    report.text(
+        "Points of positive captures, seen from the camera, painted by eq. 44: the importance weights of the "
+        "point-based groups (intensity and gradient bins, colour-quantisation colours, FPFH codewords) renormalised "
+        "over that subset, each point scored by the weights of its bins and codewords, divided by the object's "
+        "maximum; red = most important, blue = least."
+    )
+    for i, chunk in enumerate(_chunks(labels, PER_FIGURE)):
+        report.figure(painted_figure(painted, chunk, clouds, captures_path), f"{kind}_painted_{i}",
+                      f"Eq. 44 painting: {', '.join(chunk)}.")  # fmt: skip
+    overlap = metrics["table_0_10"]
+    report.heading(f"{title} association: the KL map and Table 0.10", 3)
+    report.text(
+        f"Per {kind}, a Gaussian over its magnitude vectors (one per split), the covariance shrunk "
+        f"({metrics['covariance'].replace('_', '-')}, mean shrinkage {metrics['mean_shrinkage']:.2f}: there are far "
+        f"fewer splits than features), and the closed-form KL divergence of every ordered pair. The nearest "
+        f"neighbours of p are the q with the smallest KL(p ‖ q). Our neighbours that are also in the thesis's row "
+        f"are in bold: on average {overlap['mean_overlap']:.2f} of {n} per row, against "
+        f"{overlap['chance_overlap']:.2f} for {n} {kind}s drawn at random. The objects, labels and sensor differ "
+        f"from the thesis's, so agreement is not expected to be close."
+    )
+    report.figure(kl_heatmap(kl, labels), f"{kind}_kl", f"KL(p ‖ q) between the {kind} magnitude Gaussians.")
+    report.table([title, *[f"{i}." for i in range(1, n + 1)], "thesis Table 0.10", "overlap"],
+                 neighbour_table(neighbours, thesis, n))  # fmt: skip

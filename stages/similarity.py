@@ -1,0 +1,171 @@
+"""DVC stage ``similarity``: what grounds each learned label (thesis §4.f.3–4.f.5, figs 0.25–0.28, Table 0.10).
+
+From the per-split transforms of the ``affordances`` stage (one split mode, ``similarity.mode``):
+
+* feature importance: column magnitudes of L averaged over the splits and normalised; per
+  feature group its share and the KL divergence of its within-group weights to uniform;
+* the KL map: per label, a Gaussian over its magnitude vectors (shrunk covariance), the closed-form
+  KL divergence of every ordered pair, and each label's nearest neighbours (smallest KL(a ‖ b));
+* painted parts (eq. 44): point scores for a few positive captures per label.
+
+Labels come from the NPZ keys ``<label>/<mode>/<split>``; ``--kind`` says how a label maps to a
+column of the objects table (``affordance``: ``aff_<name>``), so the same stage serves tasks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+
+from _common import StageError, run_stage, write_json
+from holigrasp.affordances import AFFORDANCES, THESIS_TABLE_0_10, column_name
+from holigrasp.features.stack import read_feature_groups
+from holigrasp.io.tables import write_table
+from holigrasp.params import load_params
+from holigrasp.seeding import rng_for
+from holigrasp.similarity.gaussian import fit_gaussian, kl_matrix, nearest_neighbours
+from holigrasp.similarity.importance import column_magnitudes, group_importance, mean_importance
+from holigrasp.similarity.painting import point_scores, point_weights
+
+log = logging.getLogger(__name__)
+KINDS = {"affordance": (AFFORDANCES, column_name, THESIS_TABLE_0_10)}
+
+KL = pa.schema([("source", pa.string()), ("target", pa.string()), ("kl", pa.float64())])
+IMPORTANCE = pa.schema([("label", pa.string()), ("group", pa.string()), ("share", pa.float64()),
+                        ("kl_uniform", pa.float64()), ("columns", pa.int32())])  # fmt: skip
+WEIGHTS = pa.schema([("label", pa.string()), ("column", pa.string()), ("group", pa.string()),
+                     ("weight", pa.float64())])  # fmt: skip
+PAINTED = pa.schema([("label", pa.string()), ("capture_id", pa.string()), ("point", pa.int32()),
+                     ("score", pa.float64())])  # fmt: skip
+
+
+def neighbour_schema(n: int) -> pa.Schema:
+    fields = [("label", pa.string())]
+    for i in range(1, n + 1):
+        fields += [(f"neighbour_{i}", pa.string()), (f"kl_{i}", pa.float64())]
+    return pa.schema(fields)
+
+
+def read_transforms(path: Path, mode: str) -> tuple[dict[str, list[np.ndarray]], list[str]]:
+    """Per label, its transforms of split mode ``mode`` in split order; and the feature columns."""
+    with np.load(path, allow_pickle=False) as npz:
+        columns = npz["columns"].tolist()
+        by_label = defaultdict(list)
+        for key in sorted(k for k in npz.files if k != "columns"):
+            label, key_mode, _ = key.split("/")
+            if key_mode == mode:
+                by_label[label].append(npz[key])
+    if not by_label:
+        raise StageError(f"{path}: no transforms of split mode {mode!r}")
+    return dict(by_label), columns
+
+
+def table_overlap(neighbours: dict[str, list[tuple[str, float]]], thesis: dict[str, tuple[str, ...]]) -> dict:
+    """Per label, how many of our n nearest are among the thesis's n; and the chance expectation n²/(A−1)."""
+    common = [a for a in neighbours if a in thesis]
+    per_label = {a: len({b for b, _ in neighbours[a]} & set(thesis[a])) for a in common}
+    n = len(next(iter(neighbours.values())))
+    return {
+        "per_label": per_label,
+        "mean_overlap": round(float(np.mean(list(per_label.values()))), 4) if per_label else None,
+        "chance_overlap": round(n * n / (len(neighbours) - 1), 4),
+        "neighbours": n,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"), help="parameters file (section similarity)")
+    parser.add_argument("--kind", choices=sorted(KINDS), default="affordance", help="what the labels are")
+    parser.add_argument("--transforms", type=Path, required=True, help="learned L per label/mode/split (NPZ)")
+    parser.add_argument("--features", type=Path, required=True, help="data/features/objects.parquet (group map)")
+    parser.add_argument("--objects", type=Path, required=True, help="data/raw/objects.parquet (labels)")
+    parser.add_argument("--point-words", type=Path, required=True, help="data/features/point_words.parquet")
+    parser.add_argument("--kl", type=Path, required=True, help="output: ordered pairs and KL (Parquet)")
+    parser.add_argument("--neighbours", type=Path, required=True, help="output: nearest labels (Parquet)")
+    parser.add_argument("--importance", type=Path, required=True, help="output: per-group share and KL (Parquet)")
+    parser.add_argument("--weights", type=Path, required=True, help="output: per-column importance (Parquet)")
+    parser.add_argument("--painted", type=Path, required=True, help="output: eq. 44 point scores (Parquet)")
+    parser.add_argument("--metrics", type=Path, required=True, help="output: metrics JSON")
+    args = parser.parse_args()
+
+    params = load_params(args.params).similarity
+    names, to_column, thesis = KINDS[args.kind]
+    transforms, columns = read_transforms(args.transforms, params.mode)
+    groups = read_feature_groups(args.features)
+    if [c for cols in groups.values() for c in cols] != columns:
+        raise StageError(f"{args.transforms}: its feature columns are not those of {args.features}")
+    index = {c: i for i, c in enumerate(columns)}
+    group_idx = {g: [index[c] for c in cols] for g, cols in groups.items()}
+    group_of = {c: g for g, cols in groups.items() for c in cols}
+    labels = [name for name in names if name in transforms]
+
+    importance, gaussians, importance_rows, weight_rows = {}, {}, [], []
+    for label in labels:
+        magnitudes = column_magnitudes(transforms[label])
+        try:
+            gaussians[label] = fit_gaussian(magnitudes, params.covariance)
+        except ValueError as exc:
+            raise StageError(f"{args.kind} {label!r}: {exc}") from exc
+        importance[label] = mean_importance(magnitudes)
+        importance_rows += [{"label": label, **row} for row in group_importance(importance[label], group_idx)]
+        weight_rows += [{"label": label, "column": c, "group": group_of[c], "weight": float(w)}
+                        for c, w in zip(columns, importance[label], strict=True)]  # fmt: skip
+    divergence = kl_matrix(gaussians)
+    try:
+        neighbours = nearest_neighbours(divergence, params.neighbours)
+    except ValueError as exc:
+        raise StageError(str(exc)) from exc
+
+    words = pd.read_parquet(args.point_words)
+    point_groups = [c for c in words.columns if c not in ("capture_id", "point")]
+    features = pd.read_parquet(args.features, columns=["capture_id", "object_id"])
+    objects = pd.read_parquet(args.objects).set_index("object_id")
+    words_by_capture = {cid: frame.sort_values("point") for cid, frame in words.groupby("capture_id", sort=False)}
+    painted_rows = []
+    for label in labels:
+        positive = features[objects.loc[features.object_id, to_column(label)].to_numpy()].capture_id.to_numpy()
+        positive = np.array([c for c in positive if c in words_by_capture])
+        rng = rng_for(params.seed, "similarity", label)
+        picks = sorted(rng.choice(positive, size=min(params.painted_per_affordance, len(positive)), replace=False))
+        weights = point_weights(importance[label], {g: group_idx[g] for g in point_groups})
+        for capture_id in picks:
+            frame = words_by_capture[capture_id]
+            scores = point_scores({g: frame[g].to_numpy() for g in point_groups}, weights)
+            painted_rows += [{"label": label, "capture_id": capture_id, "point": int(p), "score": float(s)}
+                             for p, s in zip(frame.point.to_numpy(), scores, strict=True)]  # fmt: skip
+
+    n = params.neighbours
+    neighbour_rows = []
+    for label in labels:
+        row = {"label": label}
+        for i, (other, value) in enumerate(neighbours[label], start=1):
+            row |= {f"neighbour_{i}": other, f"kl_{i}": value}
+        neighbour_rows.append(row)
+    meta = {"kind": args.kind, "mode": params.mode, "covariance": params.covariance}
+    write_table(args.kl, [{"source": a, "target": b, "kl": v} for (a, b), v in divergence.items()], KL, meta)
+    write_table(args.neighbours, neighbour_rows, neighbour_schema(n), meta)
+    write_table(args.importance, importance_rows, IMPORTANCE, meta)
+    write_table(args.weights, weight_rows, WEIGHTS, meta)
+    write_table(args.painted, painted_rows, PAINTED, meta)
+    shrinkage = [g.shrinkage for g in gaussians.values()]
+    write_json(args.metrics, {
+        "labels": len(labels),
+        "covariance": params.covariance,
+        "mode": params.mode,
+        "table_0_10": table_overlap(neighbours, thesis),
+        "mean_shrinkage": round(float(np.mean(shrinkage)), 6),
+        "painted_captures": len({(r["label"], r["capture_id"]) for r in painted_rows}),
+    })  # fmt: skip
+    log.info("%d %ss: KL map, %d nearest neighbours, %d painted captures", len(labels), args.kind, n,
+             len({(r["label"], r["capture_id"]) for r in painted_rows}))  # fmt: skip
+
+
+if __name__ == "__main__":
+    run_stage("similarity", main)

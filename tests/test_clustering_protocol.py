@@ -1,0 +1,85 @@
+"""The clustering protocol of thesis §3.l: grids, the Ward and Mean Shift wrappers, one split end to end."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from sklearn.metrics import adjusted_mutual_info_score
+
+from holigrasp.datasets.uci import load
+from holigrasp.gplvm.protocol import (
+    LATENT,
+    METHODS,
+    THESIS_AMI,
+    ClusteringSettings,
+    NearestCentroidWard,
+    QuantileMeanShift,
+    chi,
+    evaluate_split,
+    grid,
+)
+
+pytestmark = pytest.mark.unit
+TINY = ClusteringSettings(cv_folds=2, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
+                          inducing_per_cluster=(2,), beta_grid=(1.0,), ap_damping=(0.9,), birch_threshold=(0.5,),
+                          meanshift_quantile=(0.2,), n_restarts=1, max_iter=60)  # fmt: skip
+
+
+def test_grids_follow_the_latent_setting():
+    full = ClusteringSettings(5, (False, True), (0, 2, 5, 10, 20), (2, 3), (2, 4), (1.0, 10.0), (0.5, 0.97),
+                              (0.1, 5.0), (0.05, 0.5), 2, 100)  # fmt: skip
+    assert {s["pca"] for s in grid("gmm", "d2", 3, 13, full)} == {2}
+    assert {s["pca"] for s in grid("gmm", "d_ge2", 3, 13, full)} == {0, 2, 5, 10}  # below D only; 0 = no PCA
+    assert len(grid("ap", "d2", 3, 4, full)) == 2 * 2  # standardise x damping
+    assert {(s["latent"], s["inducing"], s["beta"]) for s in grid("cgplvm", "d2", 3, 4, full)} == {
+        (2, 6, 1.0), (2, 6, 10.0), (2, 12, 1.0), (2, 12, 10.0)}  # fmt: skip
+    assert {s["beta"] for s in grid("gplvm", "d_ge2", 3, 4, full)} == {0.0}
+    assert {s["latent"] for s in grid("cgplvm", "d_ge2", 3, 2, full)} == {2}  # q never exceeds D
+
+
+def test_ward_predicts_the_nearest_centroid():
+    rng = np.random.default_rng(0)
+    X = np.r_[rng.normal(0, 0.1, (20, 2)), rng.normal(5, 0.1, (20, 2))]
+    model = NearestCentroidWard(2).fit(X)
+    assert adjusted_mutual_info_score(np.repeat([0, 1], 20), model.labels_) == 1.0
+    np.testing.assert_array_equal(model.predict(X), model.labels_)
+    centroid = model.centroids_[model.labels_[0]]
+    assert model.predict(centroid[None] + 0.01)[0] == model.labels_[0]
+
+
+def test_mean_shift_bandwidth_follows_the_quantile():
+    rng = np.random.default_rng(1)
+    X = np.r_[rng.normal(0, 0.2, (30, 2)), rng.normal(4, 0.2, (30, 2))]
+    counts = [len(np.unique(QuantileMeanShift(q).fit(X).labels_)) for q in (0.2, 0.4, 0.95)]
+    assert counts[0] >= counts[1] == 2 and counts[2] == 1  # a bandwidth spanning both blobs merges them
+
+
+def test_chi_refuses_degenerate_partitions():
+    X = np.random.default_rng(2).normal(size=(10, 2))
+    assert chi(X, np.zeros(10, int)) == -np.inf
+    assert chi(X, np.arange(10)) == -np.inf
+    assert chi(X, np.repeat([0, 1], 5)) > 0
+
+
+@pytest.mark.parametrize("experiment", ["labelled_30_70", "unlabelled_70_30"])
+def test_one_split_of_iris(experiment):
+    Y, y = load("iris")
+    rng = np.random.default_rng(3)
+    order = rng.permutation(len(y))
+    cut = 45 if experiment == "labelled_30_70" else 105
+    train, test = np.sort(order[:cut]), np.sort(order[cut:])
+    rows = evaluate_split(experiment, Y, y, train, test, TINY, 0)
+    assert [(r["latent"], r["method"]) for r in rows] == [(lat, m) for lat in LATENT for m in METHODS]
+    by_method = {r["method"]: r for r in rows if r["latent"] == "d2"}
+    assert by_method["mbkm"]["ami"] > 0.5 and by_method["gmm"]["ami"] > 0.5
+    assert all(-1.0 <= r["ami"] <= 1.0 and -1.0 <= r["ami_train"] <= 1.0 for r in rows)
+    assert json.loads(by_method["cgplvm"]["setting"]) == {"beta": 1.0, "inducing": 6, "latent": 2}
+
+
+def test_thesis_tables_have_every_cell():
+    for experiment, table in THESIS_AMI.items():
+        for latent in LATENT:
+            assert set(table[latent]) == {"iris", "wine", "vowel", "balance"}
+            assert all(set(row) == set(METHODS) for row in table[latent].values()), experiment

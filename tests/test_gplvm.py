@@ -1,0 +1,128 @@
+"""The sparse GP-LVM bound, the clustering prior and CGPLVM against GPy, finite differences and toy data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sklearn.metrics import adjusted_mutual_info_score
+
+import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
+from holigrasp.gplvm.bound import clustering_log_prior, off_diagonal_sum, rbf, titsias_bound
+from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_objective, _Layout, merge_inducing
+
+pytestmark = pytest.mark.unit
+
+
+def blobs(seed=0, per=25, dim=5):
+    rng = np.random.default_rng(seed)
+    centres = np.array([[4.0, 0, 0, 0, 0], [0, 4.0, 0, 0, 0], [0, 0, 4.0, 0, 0]])[:, :dim]
+    y = np.repeat(np.arange(3), per)
+    return centres[y] + rng.normal(0, 0.5, size=(len(y), dim)), y
+
+
+@pytest.mark.parametrize("beta", [0.0, 2.5])
+def test_gradient_matches_finite_differences(beta):
+    rng = np.random.default_rng(0)
+    n, m, q, d = 12, 4, 2, 3
+    Y = rng.normal(size=(n, d))
+    theta = _Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0)
+    fun = _compiled_objective(n, m, q)
+    _, grad = fun(theta, Y, beta, 1e-6)
+    eps = 1e-6
+    numeric = np.array([
+        (float(fun(theta + eps * e, Y, beta, 1e-6)[0]) - float(fun(theta - eps * e, Y, beta, 1e-6)[0])) / (2 * eps)
+        for e in np.eye(len(theta))
+    ])  # fmt: skip
+    assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_bound_equals_gpy_sparse_gplvm(seed):
+    GPy = pytest.importorskip("GPy")
+    rng = np.random.default_rng(seed)
+    Y = rng.normal(size=(30, 4))
+    X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
+    variance, lengthscales, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(size=2), 0.1 + rng.uniform()
+    kernel = GPy.kern.RBF(2, ARD=True, variance=variance, lengthscale=lengthscales)
+    model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
+    model.Z[:] = Z
+    model.likelihood.variance = noise
+    ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8))
+    assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
+
+
+def test_clustering_prior_is_eq_38():
+    rng = np.random.default_rng(1)
+    Z = rng.normal(size=(5, 2))
+    log_var, log_ell = np.log(1.5), np.log([0.7, 1.2])
+    K = np.asarray(rbf(Z, Z, log_var, log_ell))
+    brute = sum(
+        1.5 * np.exp(-0.5 * (((Z[i] - Z[j]) / [0.7, 1.2]) ** 2).sum()) for i in range(5) for j in range(5) if i != j
+    )
+    assert float(off_diagonal_sum(Z, log_var, log_ell)) == pytest.approx(brute)
+    assert K.diagonal() == pytest.approx([1.5] * 5)
+    beta = 3.0
+    expected = -0.5 * beta * brute + 0.5 * np.log(beta) - 0.5 * np.log(2 * np.pi)  # log N(sqrt(D) | 0, 1/beta)
+    assert float(clustering_log_prior(Z, log_var, log_ell, beta)) == pytest.approx(expected)
+    assert float(clustering_log_prior(Z, log_var, log_ell, 0.0)) == 0.0
+
+
+def test_merging_follows_the_inducing_correlations():
+    """Inducing points 0-1 and 2-3 correlate strongly; 4 owns no point and sits next to 3."""
+    Kmm = np.array([
+        [1.0, 0.9, 0.1, 0.1, 0.0],
+        [0.9, 1.0, 0.2, 0.1, 0.0],
+        [0.1, 0.2, 1.0, 0.8, 0.3],
+        [0.1, 0.1, 0.8, 1.0, 0.7],
+        [0.0, 0.0, 0.3, 0.7, 1.0],
+    ])  # fmt: skip
+    owners = np.array([0, 0, 1, 2, 3, 3])
+    assert merge_inducing(Kmm, owners, 2).tolist() == [0, 0, 1, 1, 1]
+    assert merge_inducing(Kmm, owners, 4).tolist() == [0, 1, 2, 3, 3]
+
+
+def test_cgplvm_recovers_separated_clusters_and_assigns_new_points():
+    Y, y = blobs()
+    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=2, random_state=0).fit(Y)
+    assert adjusted_mutual_info_score(y, model.labels_) > 0.9
+    assert model.latent_.shape == (75, 2) and model.inducing_.shape == (6, 2)
+    Y_new, y_new = blobs(seed=1, per=10)
+    assert adjusted_mutual_info_score(y_new, model.predict(Y_new)) > 0.9
+    proba = model.predict_proba(Y_new)
+    np.testing.assert_allclose(proba.sum(1), 1.0)
+    np.testing.assert_array_equal(proba.argmax(1), model.predict(Y_new))
+    # a training point's latent position is (near) where the model already put it
+    np.testing.assert_allclose(model.transform(Y[:5]), model.latent_[:5], atol=0.2)
+    assert model.aic() == pytest.approx(2 * 2 * 6 - 2 * model.log_prior_)
+
+
+def test_the_prior_decorrelates_the_inducing_points():
+    Y, _ = blobs(per=20)
+    share = {}
+    for beta in (0.0, 20.0):
+        model = CGPLVM(3, n_inducing=6, beta=beta, n_restarts=1, random_state=0).fit(Y)
+        K = np.asarray(rbf(model.inducing_, model.inducing_, np.log(model.variance_), np.log(model.lengthscales_)))
+        share[beta] = (K.sum() - np.trace(K)) / np.trace(K)
+    assert share[20.0] < 0.5 * share[0.0]
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"n_inducing": 100}, "n_inducing \\(100\\) cannot exceed the number of samples"),
+        ({"n_clusters": 8, "n_inducing": 6}, "n_clusters \\(8\\) cannot exceed n_inducing"),
+        ({"n_components": 9}, "n_components \\(9\\) cannot exceed the number of features"),
+        ({"beta": -1.0}, "beta"),
+    ],
+)
+def test_bad_parameters_are_named(params, message):
+    Y, _ = blobs(per=10)
+    with pytest.raises(ValueError, match=message):
+        CGPLVM(**{"n_clusters": 3, "n_inducing": 6, **params}).fit(Y)
+
+
+def test_nan_is_refused():
+    Y, _ = blobs(per=10)
+    Y[3, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        CGPLVM(3, n_inducing=6).fit(Y)
