@@ -144,7 +144,7 @@ similarity:
 uci_clustering:
   seed: 23                  # splits and the models' random starts
   workers: 2                # processes over (dataset, experiment, split); the output does not depend on it
-  datasets: [iris, wine, vowel, balance]  # Tables 0.7-0.8 (Olivetti, UMist, Gesture are not available offline)
+  datasets: [iris, wine]     # Tables 0.7-0.8; vowel and balance load too but cost far more (N 528, 625); Olivetti, UMist, Gesture are not available offline
   splits: 10                # random stratified splits per dataset and experiment (thesis: 10)
   cv_folds: 5               # cross-validation in the labelled 30/70 experiment (thesis: 5)
   standardise_grid: [false, true]  # baseline preprocessing: none or standardisation (Table 0.5)

@@ -161,6 +161,7 @@ def main() -> None:
         "mode": params.mode,
         "table_0_10": table_overlap(neighbours, thesis),
         "mean_shrinkage": round(float(np.mean(shrinkage)), 6),
+        "covariance_trace": {a: round(float(np.trace(g.covariance)), 6) for a, g in gaussians.items()},
         "painted_captures": len({(r["label"], r["capture_id"]) for r in painted_rows}),
     })  # fmt: skip
     log.info("%d %ss: KL map, %d nearest neighbours, %d painted captures", len(labels), args.kind, n,

@@ -67,7 +67,8 @@ def test_clustering_prior_is_eq_38():
     assert float(clustering_log_prior(Z, log_var, log_ell, 0.0)) == 0.0
 
 
-def test_merging_follows_the_inducing_correlations():
+@pytest.mark.parametrize("linkage", ["complete", "average", "single"])
+def test_merging_follows_the_inducing_correlations(linkage):
     """Inducing points 0-1 and 2-3 correlate strongly; 4 owns no point and sits next to 3."""
     Kmm = np.array([
         [1.0, 0.9, 0.1, 0.1, 0.0],
@@ -77,8 +78,8 @@ def test_merging_follows_the_inducing_correlations():
         [0.0, 0.0, 0.3, 0.7, 1.0],
     ])  # fmt: skip
     owners = np.array([0, 0, 1, 2, 3, 3])
-    assert merge_inducing(Kmm, owners, 2).tolist() == [0, 0, 1, 1, 1]
-    assert merge_inducing(Kmm, owners, 4).tolist() == [0, 1, 2, 3, 3]
+    assert merge_inducing(Kmm, owners, 2, linkage).tolist() == [0, 0, 1, 1, 1]
+    assert merge_inducing(Kmm, owners, 4, linkage).tolist() == [0, 1, 2, 3, 3]
 
 
 def test_cgplvm_recovers_separated_clusters_and_assigns_new_points():

@@ -17,11 +17,15 @@ Choices where the thesis is silent or ambiguous:
 * Cluster assignment (hard): each point to the inducing point its kernel row K_nM is largest
   for. Soft: per cluster the largest kernel value to its inducing points, normalised over the
   clusters (so the soft and hard assignments agree on the most likely cluster).
-* Agglomerative merging (§3.k.2): inducing-point pairs in order of decreasing K_MM entry, each
-  merge joining the two pairs' clusters, until ``n_clusters`` clusters own training points;
-  inducing points that own none join the cluster they correlate with most. The thesis says
-  "according to the covariance matrix K_MN" for a correlation between inducing points; we read
-  it as the inducing points' own kernel matrix K_MM.
+* Agglomerative merging (§3.k.2) of the inducing points that own training points, on their
+  correlation in K_MM (the thesis says "according to the covariance matrix K_MN" for a
+  correlation between inducing points; we read it as the inducing points' own kernel matrix),
+  down to ``n_clusters``; inducing points that own none join the cluster they correlate with
+  most. The thesis's rule — merge the most correlated pair, then the next, joining whatever
+  clusters they already belong to — is single linkage (``linkage="single"``). It chains: on
+  30 % of Iris or Wine it often left one giant cluster and singletons (AMI near 0 in half the
+  fits), so the default is complete linkage, which merges two clusters only when all their
+  inducing points correlate.
 * New points: their latent positions maximise the predictive likelihood of the trained sparse GP
   (mean σ⁻² K_xM Σ K_MN Y, variance k(x,x) − K_xM K_MM⁻¹ K_Mx + K_xM Σ K_Mx + σ², eq. 29 with
   eq. 31–32), each started from the latent point of its nearest training point in data space;
@@ -38,11 +42,13 @@ import jax
 import jax.numpy as anp
 import numpy as np
 from jax.scipy.linalg import solve_triangular
+from scipy.cluster import hierarchy
 from scipy.optimize import minimize
+from scipy.spatial.distance import squareform
 from sklearn.base import BaseEstimator, ClusterMixin, TransformerMixin, _fit_context
 from sklearn.decomposition import PCA
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval
+from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from holigrasp.gplvm.bound import clustering_log_prior, rbf, titsias_bound
@@ -111,42 +117,33 @@ def _scipy_objective(fun, *args):
     return wrapped
 
 
-def merge_inducing(Kmm: np.ndarray, owners: np.ndarray, n_clusters: int) -> np.ndarray:
+def merge_inducing(Kmm: np.ndarray, owners: np.ndarray, n_clusters: int, linkage: str = "complete") -> np.ndarray:
     """(M,) cluster of every inducing point after agglomerative merging (module docstring).
 
-    ``owners`` is the inducing point of each training point. Clusters are numbered by their
-    smallest inducing index, so the labelling is deterministic.
+    The inducing points that own training points (``owners``: the inducing point of each
+    training point) are merged hierarchically on the distance 1 − K_ij / √(K_ii K_jj) until
+    ``n_clusters`` remain; the others join the cluster of their most correlated owning point.
+    Clusters are numbered by their smallest inducing index, so the labelling is deterministic.
     """
     m = len(Kmm)
-    parent = list(range(m))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    occupied = set(np.unique(owners).tolist())
-
-    def count():
-        return len({find(i) for i in occupied})
-
-    iu, ju = np.triu_indices(m, 1)
-    order = np.lexsort((ju, iu, -Kmm[iu, ju]))  # strongest correlation first, ties by index
-    for p in order:
-        if count() <= n_clusters:
-            break
-        a, b = find(iu[p]), find(ju[p])
-        if a != b:
-            parent[max(a, b)] = min(a, b)
-    roots = np.array([find(i) for i in range(m)])
-    owned = {roots[i] for i in occupied}
-    for i in range(m):  # inducing points whose cluster owns no training point join their best-correlated cluster
-        if roots[i] not in owned:
-            candidates = [j for j in range(m) if roots[j] in owned]
-            roots[i] = roots[max(candidates, key=lambda j: (Kmm[i, j], -j))]
-    names = {root: k for k, root in enumerate(sorted(set(roots.tolist())))}
-    return np.array([names[r] for r in roots])
+    occupied = np.unique(owners)
+    scale = np.sqrt(np.diag(Kmm))
+    correlation = Kmm / np.outer(scale, scale)
+    if len(occupied) > n_clusters:
+        distance = np.clip(1.0 - correlation[np.ix_(occupied, occupied)], 0.0, None)
+        np.fill_diagonal(distance, 0.0)
+        tree = hierarchy.linkage(squareform(distance, checks=False), method=linkage)
+        groups = hierarchy.fcluster(tree, n_clusters, criterion="maxclust")
+    else:
+        groups = np.arange(len(occupied))
+    cluster = np.empty(m, dtype=np.int64)
+    cluster[occupied] = groups
+    for i in np.setdiff1d(np.arange(m), occupied):
+        cluster[i] = groups[int(np.argmax(correlation[i, occupied]))]
+    first = {}
+    for g in cluster:
+        first.setdefault(int(g), len(first))
+    return np.array([first[int(g)] for g in cluster])
 
 
 class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
@@ -166,6 +163,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         L-BFGS iterations per restart.
     jitter : float, default=1e-6
         Added to K_MM's diagonal.
+    linkage : {'complete', 'average', 'single'}, default='complete'
+        How clusters of inducing points are merged ('single' is the thesis's literal rule).
     random_state : int, RandomState or None
 
     Attributes
@@ -182,11 +181,12 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "n_restarts": [Interval(Integral, 1, None, closed="left")],
         "max_iter": [Interval(Integral, 1, None, closed="left")],
         "jitter": [Interval(Real, 0, None, closed="left")],
+        "linkage": [StrOptions({"complete", "average", "single"})],
         "random_state": ["random_state"],
     }
 
     def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, n_restarts=3, max_iter=300,
-                 jitter=1e-6, random_state=None):  # fmt: skip
+                 jitter=1e-6, linkage="complete", random_state=None):  # fmt: skip
         self.n_clusters = n_clusters
         self.n_components = n_components
         self.n_inducing = n_inducing
@@ -194,6 +194,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         self.n_restarts = n_restarts
         self.max_iter = max_iter
         self.jitter = jitter
+        self.linkage = linkage
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -238,7 +239,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         self._train = Yc
         Kmm = self._kernel(self.inducing_, self.inducing_)
         owners = self._kernel(self.latent_, self.inducing_).argmax(1)
-        self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters)
+        self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters, self.linkage)
         self.labels_ = self.inducing_clusters_[owners]
         return self
 

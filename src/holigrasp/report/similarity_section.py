@@ -68,6 +68,19 @@ def neighbour_table(neighbours: pd.DataFrame, thesis: dict[str, tuple[str, ...]]
     return rows
 
 
+def hub_sentence(neighbours: pd.DataFrame, metrics: dict, n: int) -> str:
+    """Which labels appear most often among the neighbours, and where their covariance traces rank."""
+    counts = pd.Series(neighbours[[f"neighbour_{i}" for i in range(1, n + 1)]].to_numpy().ravel()).value_counts()
+    traces = pd.Series(metrics["covariance_trace"]).rank(ascending=False).astype(int)
+    top = [
+        f"{name} ({count} rows, spread rank {traces[name]} of {len(traces)})" for name, count in counts.head(3).items()
+    ]
+    return (
+        "KL(p ‖ q) is small when q is broad, so the labels whose magnitude vectors vary most between splits "
+        f"(largest covariance trace) are neighbours of many: most frequent here {', '.join(top)}."
+    )
+
+
 def painted_figure(painted: pd.DataFrame, labels: list[str], clouds: Path, captures_path: Path) -> plt.Figure:
     """Rows: labels; columns: each painted capture as the camera saw it, red = important, blue = not."""
     captures = pd.read_parquet(captures_path).set_index("capture_id", drop=False)
@@ -129,7 +142,7 @@ def add_similarity_section(report: Report, kind: str, directory: Path, metrics_p
         f"neighbours of p are the q with the smallest KL(p ‖ q). Our neighbours that are also in the thesis's row "
         f"are in bold: on average {overlap['mean_overlap']:.2f} of {n} per row, against "
         f"{overlap['chance_overlap']:.2f} for {n} {kind}s drawn at random. The objects, labels and sensor differ "
-        f"from the thesis's, so agreement is not expected to be close."
+        f"from the thesis's, so agreement is not expected to be close. {hub_sentence(neighbours, metrics, n)}"
     )
     report.figure(kl_heatmap(kl, labels), f"{kind}_kl", f"KL(p ‖ q) between the {kind} magnitude Gaussians.")
     report.table([title, *[f"{i}." for i in range(1, n + 1)], "thesis Table 0.10", "overlap"],
