@@ -26,7 +26,8 @@ grown by 1.01 after a step that lowered ε and halved otherwise. Choices the the
   falls below 1e-12 of its first value.
 
 ``components_`` is ``L = Δ₊^{1/2} Vᵀ`` with ``M = V Δ Vᵀ``, so ``transform`` gives the space in which
-Euclidean distance is d_M, and the column norms of L (``√M_jj``) are comparable with RLMCA's.
+Euclidean distance is d_M, and the column norms of L (``√M_jj``) are comparable with RLMCA's
+(``transform``, ``column_magnitudes`` and ``nonzero_columns`` are shared with it).
 """
 
 from __future__ import annotations
@@ -38,12 +39,12 @@ import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils._param_validation import Interval
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import validate_data
 
 from holigrasp.metric.rlmca import (
+    LinearTransformMixin,
     margin_pair_weights,
     neighbour_classes,
-    nonzero_columns,
     pair_weighted_gradient,
     target_neighbours,
 )
@@ -72,7 +73,7 @@ def project_psd(M: np.ndarray, diagonal: bool) -> np.ndarray:
     return (vectors * np.maximum(values, 0.0)) @ vectors.T
 
 
-class LMNN(TransformerMixin, BaseEstimator):
+class LMNN(LinearTransformMixin, TransformerMixin, BaseEstimator):
     """Large Margin Nearest Neighbour (thesis eq. 6, Algorithm 1), full or diagonal.
 
     Parameters
@@ -159,19 +160,3 @@ class LMNN(TransformerMixin, BaseEstimator):
         self.components_ = (vectors * np.sqrt(np.maximum(values, 0.0))).T[::-1]
         self.classes_ = classes
         return self
-
-    def transform(self, X):
-        """Map (N, D) data to the (N, D) space where Euclidean distance is d_M."""
-        check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
-        return X @ self.components_.T
-
-    def column_magnitudes(self) -> np.ndarray:
-        """(D,) l2 norm of each column of L, ``√M_jj``: the weight of each input feature."""
-        check_is_fitted(self)
-        return np.linalg.norm(self.components_, axis=0)
-
-    def nonzero_columns(self) -> np.ndarray:
-        """(D,) bool: columns of L whose norm is at least ``zero_tol`` times the largest."""
-        check_is_fitted(self)
-        return nonzero_columns(self.components_, self.zero_tol)

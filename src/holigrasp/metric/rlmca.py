@@ -225,7 +225,27 @@ def nonzero_columns(components: np.ndarray, zero_tol: float) -> np.ndarray:
     return magnitudes >= zero_tol * top if top > 0 else np.zeros_like(magnitudes, bool)
 
 
-class RLMCA(TransformerMixin, BaseEstimator):
+class LinearTransformMixin:
+    """``transform``, ``column_magnitudes`` and ``nonzero_columns`` of a fitted linear map ``components_`` (d × D)."""
+
+    def transform(self, X):
+        """Project (N, D) data to (N, d): ``X Lᵀ``."""
+        check_is_fitted(self)
+        X = validate_data(self, X, reset=False, dtype=np.float64)
+        return X @ self.components_.T
+
+    def column_magnitudes(self) -> np.ndarray:
+        """(D,) l2 norm of each column of L: the importance of each input feature (§3.e)."""
+        check_is_fitted(self)
+        return np.linalg.norm(self.components_, axis=0)
+
+    def nonzero_columns(self) -> np.ndarray:
+        """(D,) bool: columns whose norm is at least ``zero_tol`` times the largest."""
+        check_is_fitted(self)
+        return nonzero_columns(self.components_, self.zero_tol)
+
+
+class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
     """Regularised, balanced Large Margin Component Analysis (thesis eq. 42).
 
     Parameters
@@ -326,21 +346,6 @@ class RLMCA(TransformerMixin, BaseEstimator):
             )
         self.classes_ = classes
         return self
-
-    def transform(self, X):
-        """Project (N, D) data to (N, d)."""
-        check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
-        return X @ self.components_.T
-
-    def column_magnitudes(self) -> np.ndarray:
-        """(D,) l2 norm of each column of L: the importance of each input feature (§3.e)."""
-        check_is_fitted(self)
-        return np.linalg.norm(self.components_, axis=0)
-
-    def nonzero_columns(self) -> np.ndarray:
-        """(D,) bool: columns whose norm is at least ``zero_tol`` times the largest."""
-        return nonzero_columns(self.components_, self.zero_tol)
 
 
 def rlmca_knn(**params) -> Pipeline:

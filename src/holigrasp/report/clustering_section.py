@@ -54,7 +54,9 @@ def latent_figure(latent: pd.DataFrame) -> plt.Figure:
         ax.set_title(f"{dataset}: CGPLVM latent space (colour = cluster)", fontsize=10)
         ax.set_xlabel("latent 1")
         ax.set_ylabel("latent 2")
-        ax.legend(fontsize=7, loc="best")
+        legend = ax.legend(fontsize=7, loc="best")
+        for handle in legend.legend_handles[:-1]:  # class markers: shape only, the colour is the cluster's
+            handle.set_color("grey")
     fig.tight_layout()
     return fig
 
