@@ -5,7 +5,8 @@ Same data in one run: the stacked features of ``data/features/objects.parquet`` 
 method projects to d = 3 and a 3-NN classifier scores the test part. Peers: metric-learn's
 LMNN (0.7.0, through :mod:`holigrasp.metric.compat`) and scikit-learn's
 NeighborhoodComponentsAnalysis; beside them our LMNN and Diag-LMNN (thesis Alg. 1, the full D × D
-metric, which is why they are not in the per-affordance protocol: 1150 fits would take hours). Then the protocol of one affordance (25 random splits with
+metric, which is why they are not in the per-affordance protocol: at these fit times its 1150 fits
+would add about 27 min (LMNN) or 11 min (Diag-LMNN) on 2 processes). Then the protocol of one affordance (25 random splits with
 5-fold cross-validation over the c × λ grid and the two baselines) is timed, and the whole
 per-affordance protocol (23 affordances, both split modes) extrapolated from it.
 """
