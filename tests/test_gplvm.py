@@ -8,7 +8,7 @@ from sklearn.metrics import adjusted_mutual_info_score
 
 import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
 from holigrasp.gplvm.bound import clustering_log_prior, off_diagonal_sum, rbf, titsias_bound
-from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_objective, _Layout, merge_inducing
+from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_objective, _Layout, merge_inducing, stable_cholesky
 
 pytestmark = pytest.mark.unit
 
@@ -127,3 +127,11 @@ def test_nan_is_refused():
     Y[3, 1] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         CGPLVM(3, n_inducing=6).fit(Y)
+
+
+def test_stable_cholesky_adds_jitter_only_when_needed():
+    A = np.array([[2.0, 1.0], [1.0, 2.0]])
+    np.testing.assert_allclose(stable_cholesky(A, 1e-6), np.linalg.cholesky(A))
+    singular = np.ones((3, 3))  # rank 1: plain Cholesky fails
+    L = stable_cholesky(singular, 1e-6)
+    assert np.abs(L @ L.T - singular).max() < 1e-3

@@ -43,6 +43,7 @@ import jax.numpy as anp
 import numpy as np
 from jax.scipy.linalg import solve_triangular
 from scipy.cluster import hierarchy
+from scipy.linalg import cho_solve
 from scipy.optimize import minimize
 from scipy.spatial.distance import squareform
 from sklearn.base import BaseEstimator, ClusterMixin, TransformerMixin, _fit_context
@@ -115,6 +116,17 @@ def _scipy_objective(fun, *args):
         return value, grad
 
     return wrapped
+
+
+def stable_cholesky(A: np.ndarray, jitter: float) -> np.ndarray:
+    """Lower Cholesky factor of a symmetric PSD matrix, adding jitter × mean diagonal × 10ᵏ (k = 0…6) if needed."""
+    scale = float(np.mean(np.diag(A)))
+    for k in range(7):
+        try:
+            return np.linalg.cholesky(A + (0.0 if k == 0 else jitter * scale * 10.0 ** (k - 1)) * np.eye(len(A)))
+        except np.linalg.LinAlgError:
+            continue
+    raise np.linalg.LinAlgError(f"matrix of size {len(A)} is not positive definite even with jitter {jitter * 1e5:g}")
 
 
 def merge_inducing(Kmm: np.ndarray, owners: np.ndarray, n_clusters: int, linkage: str = "complete") -> np.ndarray:
@@ -256,8 +268,10 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         Kmm = self._kernel(Z, Z) + self.jitter * np.eye(len(Z))
         Kmn = self._kernel(Z, self.latent_)
         Sigma_inv = Kmm + Kmn @ Kmn.T / noise
-        constants = (Yc, Z, np.linalg.solve(Sigma_inv, Kmn @ self._train) / noise, np.linalg.cholesky(Kmm),
-                     np.linalg.cholesky(Sigma_inv), np.log(self.variance_), np.log(self.lengthscales_), noise)  # fmt: skip
+        L_sigma = stable_cholesky(Sigma_inv, self.jitter)
+        weights = cho_solve((L_sigma, True), Kmn @ self._train) / noise
+        constants = (Yc, Z, weights, stable_cholesky(Kmm, self.jitter), L_sigma, np.log(self.variance_),
+                     np.log(self.lengthscales_), noise)  # fmt: skip
         fun = _scipy_objective(_compiled_predictive(*Yc.shape, len(Z), self.n_components), *constants)
         start = self.latent_[nearest].ravel()
         result = minimize(fun, start, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
