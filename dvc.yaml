@@ -96,6 +96,7 @@ stages:
       --metrics data/metrics/affordances.json --no-progress
     deps:
       - stages/affordances.py
+      - stages/_protocol.py
       - stages/_common.py
       - src/holigrasp/metric
       - src/holigrasp/evaluation
@@ -114,6 +115,101 @@ stages:
       - data/models/affordances/transforms.npz
     metrics:
       - data/metrics/affordances.json:
+          cache: false
+
+  demonstrate:
+    cmd: >-
+      python stages/demonstrate.py --params params.yaml --captures data/raw/captures.parquet
+      --objects data/raw/objects.parquet --clouds data/interim/clouds --quality data/interim/segment_quality.parquet
+      --demos data/raw/demos.parquet --metrics data/metrics/demonstrate.json --no-progress
+    deps:
+      - stages/demonstrate.py
+      - stages/_common.py
+      - src/holigrasp/grasping
+      - src/holigrasp/catalogue
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/perception/clouds.py
+      - src/holigrasp/io
+      - src/holigrasp/affordances.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/captures.parquet
+      - data/raw/captures
+      - data/raw/objects.parquet
+      - data/interim/clouds
+      - data/interim/segment_quality.parquet
+      - data/external
+    params:
+      - demonstrate
+    outs:
+      - data/raw/demos.parquet
+    metrics:
+      - data/metrics/demonstrate.json:
+          cache: false
+
+  grasp_features:
+    cmd: >-
+      python stages/grasp_features.py --params params.yaml --demos data/raw/demos.parquet
+      --captures data/raw/captures.parquet --clouds data/interim/clouds
+      --object-features data/features/objects.parquet --point-words data/features/point_words.parquet
+      --codebooks data/models/features/codebooks.npz --features data/features/grasps.parquet
+      --metrics data/metrics/grasp_features.json --no-progress
+    deps:
+      - stages/grasp_features.py
+      - stages/_common.py
+      - src/holigrasp/features
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/perception/clouds.py
+      - src/holigrasp/io
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/demos.parquet
+      - data/raw/captures.parquet
+      - data/raw/captures
+      - data/interim/clouds
+      - data/features/objects.parquet
+      - data/features/point_words.parquet
+      - data/models/features
+    params:
+      - features
+      - grasp_features
+    outs:
+      - data/features/grasps.parquet
+    metrics:
+      - data/metrics/grasp_features.json:
+          cache: false
+
+  tasks:
+    cmd: >-
+      python stages/tasks.py --params params.yaml --features data/features/grasps.parquet
+      --demos data/raw/demos.parquet --results data/tasks/results.parquet
+      --transforms data/models/tasks/transforms.npz --metrics data/metrics/tasks.json --no-progress
+    deps:
+      - stages/tasks.py
+      - stages/_protocol.py
+      - stages/_common.py
+      - src/holigrasp/metric
+      - src/holigrasp/evaluation
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/features/grasps.parquet
+      - data/raw/demos.parquet
+    params:
+      - tasks
+    outs:
+      - data/tasks/results.parquet
+      - data/models/tasks/transforms.npz
+    metrics:
+      - data/metrics/tasks.json:
           cache: false
 
   uci_metric:
@@ -145,7 +241,7 @@ stages:
     cmd: >-
       python stages/similarity.py --params params.yaml --kind affordance
       --transforms data/models/affordances/transforms.npz --features data/features/objects.parquet
-      --objects data/raw/objects.parquet --point-words data/features/point_words.parquet
+      --labels data/raw/objects.parquet --point-words data/features/point_words.parquet
       --kl data/similarity/affordance_kl.parquet --neighbours data/similarity/affordance_neighbours.parquet
       --importance data/similarity/affordance_importance.parquet --weights data/similarity/affordance_weights.parquet
       --painted data/similarity/affordance_painted.parquet --metrics data/metrics/similarity.json
@@ -154,6 +250,7 @@ stages:
       - stages/_common.py
       - src/holigrasp/similarity
       - src/holigrasp/affordances.py
+      - src/holigrasp/grasping/tasks.py
       - src/holigrasp/features/stack.py
       - src/holigrasp/io
       - src/holigrasp/params.py
@@ -172,6 +269,40 @@ stages:
       - data/similarity/affordance_painted.parquet
     metrics:
       - data/metrics/similarity.json:
+          cache: false
+
+  task_similarity:
+    cmd: >-
+      python stages/similarity.py --params params.yaml --kind task
+      --transforms data/models/tasks/transforms.npz --features data/features/grasps.parquet
+      --labels data/raw/demos.parquet --point-words data/features/point_words.parquet
+      --kl data/similarity/task_kl.parquet --neighbours data/similarity/task_neighbours.parquet
+      --importance data/similarity/task_importance.parquet --weights data/similarity/task_weights.parquet
+      --painted data/similarity/task_painted.parquet --metrics data/metrics/task_similarity.json
+    deps:
+      - stages/similarity.py
+      - stages/_common.py
+      - src/holigrasp/similarity
+      - src/holigrasp/affordances.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/io
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - data/models/tasks/transforms.npz
+      - data/features/grasps.parquet
+      - data/features/point_words.parquet
+      - data/raw/demos.parquet
+    params:
+      - similarity
+    outs:
+      - data/similarity/task_kl.parquet
+      - data/similarity/task_neighbours.parquet
+      - data/similarity/task_importance.parquet
+      - data/similarity/task_weights.parquet
+      - data/similarity/task_painted.parquet
+    metrics:
+      - data/metrics/task_similarity.json:
           cache: false
 
   uci_clustering:
@@ -206,6 +337,8 @@ stages:
       --features-metrics data/metrics/features.json
       --affordance-results data/affordances/results.parquet --uci-results data/uci/results.parquet
       --similarity data/similarity --similarity-metrics data/metrics/similarity.json
+      --demos data/raw/demos.parquet --demonstrate-metrics data/metrics/demonstrate.json
+      --task-results data/tasks/results.parquet --task-similarity-metrics data/metrics/task_similarity.json
       --clustering-results data/uci_clustering/results.parquet --clustering-latent data/uci_clustering/latent.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
@@ -221,6 +354,8 @@ stages:
       - src/holigrasp/evaluation/uci_protocol.py
       - src/holigrasp/similarity
       - src/holigrasp/gplvm
+      - src/holigrasp/grasping
+      - src/holigrasp/camera.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
       - data/raw/captures
@@ -238,8 +373,17 @@ stages:
       - data/metrics/similarity.json
       - data/uci_clustering/results.parquet
       - data/uci_clustering/latent.parquet
+      - data/raw/demos.parquet
+      - data/metrics/demonstrate.json
+      - data/tasks/results.parquet
+      - data/similarity/task_kl.parquet
+      - data/similarity/task_neighbours.parquet
+      - data/similarity/task_importance.parquet
+      - data/similarity/task_painted.parquet
+      - data/metrics/task_similarity.json
     params:
       - report
+      - demonstrate
     outs:
       - reports/index.html
       - reports/report.md

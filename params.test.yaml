@@ -108,6 +108,60 @@ affordances:
   pca_grid: [0, 2]  # PCA dimensions tried for the kNN and SVM baselines (0 = no PCA)
   svm_c: 1.0
 
+demonstrate:
+  seed: 29                  # placements, noise and annotation slips of the simulated demonstrator
+  workers: 1                # processes over captures; the output does not depend on it
+  source: sim               # sim = the simulated demonstrator on segmented captures; file = recorded grasps
+  file: data/external/demos.parquet  # source: file -- Parquet or CSV (schema in data/external/README.md)
+  strict: true              # source: file -- false: an invalid row is skipped and its reason recorded
+  counts: full              # full = every grasp labelled for every task; thesis = Table 0.11's (pos, neg) per task
+  grasps_per_task: 2        # grasps placed for each task an object offers, per capture
+  random_per_capture: 1     # casual grasps at random visible points, per capture
+  attempts: 20              # tries per grasp before it is given up
+  surface_samples: 4000     # points sampled on the true surface (placement, opening)
+  depth_m: {low: 0.03, high: 0.05}    # box depth along the approach (finger reach)
+  height_m: {low: 0.015, high: 0.035} # box height across the fingers (finger breadth)
+  width_margin_m: 0.004     # opening beyond the surface on each side
+  max_width_m: 0.08         # the gripper's opening (Franka Panda: 8 cm); wider placements are given up
+  table_clearance_m: 0.003  # the box stays this far above the table
+  max_approach_z: 0.3       # the hand never comes from below: approach z at most this
+  position_noise_m: 0.004   # a person's imprecision: centre jitter (per axis)
+  approach_noise_deg: 8.0   # and approach jitter
+  mislabel_rate: 0.03       # share of task labels flipped (annotation slips)
+  rules:                    # what makes a grasp compatible with a task (holigrasp.grasping.rules)
+    min_box_points: 20      # every task: observed points in the box
+    part_share: 0.6         # HandleGrasp, LiftTop: share of the box on the handle / the removable top
+    body_share: 0.7         # Squeeze, Pouring: share of the box on the body
+    enclosure: 0.9          # Squeeze: share of the body between the finger planes inside the opening
+    squeeze_middle: [0.15, 0.85]  # Squeeze: range of the body's main axis
+    tool_far: 0.5           # Tool: position on the handle counted from the head's end
+    handover_free: 0.7      # HandOver: share of the object's points outside the box
+    handover_end: 0.3       # HandOver: within this of either end of the main axis
+    pour_top_cos: 0.5       # Pouring: approach at most this towards the object's top (0.5 = 60 deg off its axis)
+    pour_clear: 0.2         # Pouring: the top 20 % of the object's height stays clear of the box
+    pickup_arm_m: 0.025     # PickUp: horizontal lever of the centre of mass about the closing axis
+    pickup_top_share: 0.3   # PickUp, HandOver: at most this share of the box on a removable top
+grasp_features:
+  seed: 31                  # RANSAC subsamples of the grasp boxes
+  workers: 1                # processes over captures; the output does not depend on it
+  ransac_iterations: 100    # per primitive on a box's points (the object: features.ransac_iterations)
+  ransac_max_points: 600    # a box's points are subsampled (seeded) to at most this many
+tasks:
+  seed: 37                  # splits and RLMCA's random initialisations
+  workers: 1                # processes over (task, split); the output does not depend on it
+  modes: [random, instance, category]  # random 70/30 over grasps (thesis); holding out object instances; categories
+  splits: 2                 # train/test splits per task and mode (thesis: 25)
+  test_size: 0.3
+  cv_folds: 2               # cross-validation inside each training part (thesis: 5)
+  k: 3                      # target neighbours and kNN neighbours (thesis: 3)
+  n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
+  c_grid: [1.0]             # impostor weight c, cross-validated
+  lam_grid: [1000.0, 10000.0]  # column penalty lambda, cross-validated (the data terms sum over ~N*k pairs)
+  max_iter: 40              # final fit
+  max_iter_cv: 15           # cross-validation fits
+  tol: 1.0e-4               # relative objective change that stops the proximal gradient
+  pca_grid: [0, 2]  # PCA dimensions tried for the kNN and SVM baselines (0 = no PCA)
+  svm_c: 1.0
 uci:
   seed: 17                  # splits, the class kept in the one-vs-rest check, initial transforms
   workers: 1                # processes over (dataset, split); the output does not depend on it

@@ -16,68 +16,17 @@ import numpy as np
 import pandas as pd
 
 from _common import StageError, run_stage, write_json
+from _protocol import run_protocol
 from holigrasp.affordances import AFFORDANCES, column_name
-from holigrasp.evaluation.protocol import ProtocolSettings, evaluate_baseline, evaluate_rlmca, splits
+from holigrasp.evaluation.protocol import settings_from, split_jobs, summary
 from holigrasp.features.stack import read_feature_groups
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.schemas import AFFORDANCE_RESULTS as RESULTS
 from holigrasp.io.tables import write_table
-from holigrasp.parallel import parallel_map
-from holigrasp.params import AffordanceParams, load_params
-from holigrasp.seeding import rng_for
+from holigrasp.params import load_params
 
 log = logging.getLogger(__name__)
-METHODS = ("knn", "rlmca", "svm")
-
-
-def settings_of(params: AffordanceParams) -> ProtocolSettings:
-    return ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_grid), params.cv_folds,
-                            params.max_iter, params.max_iter_cv, params.tol, tuple(params.pca_grid), params.svm_c)  # fmt: skip
-
-
-def evaluate_split(job) -> tuple[list[dict], np.ndarray]:
-    X, y, groups, affordance, mode, index, train, test, params = job
-    settings = settings_of(params)
-    seed = int(rng_for(params.seed, "affordances", affordance, mode, str(index)).integers(2**31))
-    grouped = mode == "instance"
-    base = {
-        "affordance": affordance,
-        "mode": mode,
-        "split": index,
-        "positives": int(y.sum()),
-        "negatives": int(len(y) - y.sum()),
-    }
-    try:
-        rlmca = evaluate_rlmca(X, y, train, test, groups, settings, grouped, seed)
-    except ValueError as exc:
-        raise StageError(f"affordance {affordance!r}, {mode} split {index}: {exc}") from exc
-    components = rlmca.pop("components")
-    rows = [{**dict.fromkeys(RESULTS.names), **base, "method": "rlmca", **rlmca}]
-    for kind in ("knn", "svm"):
-        rows.append({**dict.fromkeys(RESULTS.names), **base, "method": kind,
-                     **evaluate_baseline(X, y, train, test, groups, kind, settings, grouped, seed)})  # fmt: skip
-    return rows, components
-
-
-def summary(results: pd.DataFrame) -> dict:
-    """Mean F1 and accuracy per method over affordances and splits, per mode; the random mode at the top level."""
-
-    def per_method(frame):
-        out = {}
-        for method in METHODS:
-            part = frame[frame.method == method]
-            out[method] = {"f1": round(float(part.f1.mean()), 6), "accuracy": round(float(part.accuracy.mean()), 6)}
-        out["rlmca"]["nonzero_share"] = round(float(frame[frame.method == "rlmca"].nonzero_share.mean()), 6)
-        return out
-
-    modes = {mode: per_method(frame) for mode, frame in results.groupby("mode", sort=True)}
-    top = modes.get("random", next(iter(modes.values())))
-    return {
-        **top,
-        "by_mode": modes,
-        "affordances": int(results.affordance.nunique()),
-        "splits": int(results.split.nunique()),
-    }
+METHODS = ("rlmca", "knn", "svm")
 
 
 def main() -> None:
@@ -105,16 +54,12 @@ def main() -> None:
     jobs = []
     for affordance in AFFORDANCES:
         y = labels.loc[groups, column_name(affordance)].to_numpy().astype(int)
-        for mode in params.modes:
-            seed = int(rng_for(params.seed, "splits", affordance, mode).integers(2**31))
-            try:
-                split_list = splits(y, groups, mode, params.splits, params.test_size, seed)
-            except ValueError as exc:
-                raise StageError(f"affordance {affordance!r}, {mode} splits: {exc}") from exc
-            jobs += [(X, y, groups, affordance, mode, i, tr, te, params) for i, (tr, te) in enumerate(split_list)]
-    outcomes = parallel_map(evaluate_split, jobs, params.workers, "affordances", not args.no_progress)
-    rows = [row for split_rows, _ in outcomes for row in split_rows]
-    transforms = {f"{job[3]}/{job[4]}/{job[5]:02d}": comp for job, (_, comp) in zip(jobs, outcomes, strict=True)}
+        try:
+            jobs += split_jobs("affordances", affordance, X, y, dict.fromkeys(params.modes, groups), params.splits,
+                               params.test_size, params.seed, settings_from(params), METHODS)  # fmt: skip
+        except ValueError as exc:
+            raise StageError(f"affordance {affordance!r} splits: {exc}") from exc
+    rows, transforms = run_protocol(jobs, params.workers, "affordance", not args.no_progress)
     results = pd.DataFrame(rows)
     with (
         atomic_path(args.results) as results_tmp,
@@ -124,7 +69,7 @@ def main() -> None:
         write_table(results_tmp, rows, RESULTS, {"feature_columns": columns})
         with open(npz_tmp, "wb") as stream:
             np.savez(stream, columns=np.array(columns), **transforms)
-        write_json(metrics_tmp, summary(results))
+        write_json(metrics_tmp, summary(results, METHODS, "affordance"))
     log.info("%d affordances x %d modes x %d splits evaluated", len(AFFORDANCES), len(params.modes), params.splits)
 
 

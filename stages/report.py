@@ -11,6 +11,7 @@ from pathlib import Path
 
 from _common import run_stage
 from holigrasp.affordances import THESIS_TABLE_0_10
+from holigrasp.grasping.tasks import THESIS_TABLE_0_12
 from holigrasp.params import load_params
 from holigrasp.report.affordance_section import add_affordance_section
 from holigrasp.report.clustering_section import add_clustering_section
@@ -18,12 +19,14 @@ from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
 from holigrasp.report.perception_section import add_features_section, add_segmentation_section
 from holigrasp.report.similarity_section import add_similarity_section
+from holigrasp.report.tasks_section import add_demonstrations_section, add_tasks_section
 from holigrasp.report.uci_section import add_uci_section
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"), help="parameters file (section report)")
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"),
+                        help="parameters file (sections report and demonstrate, for its rules)")  # fmt: skip
     parser.add_argument("--objects", type=Path, required=True, help="data/raw/objects.parquet")
     parser.add_argument("--captures", type=Path, required=True, help="data/raw/captures.parquet")
     parser.add_argument("--quality", type=Path, required=True, help="data/interim/segment_quality.parquet")
@@ -37,6 +40,10 @@ def main() -> None:
         "--similarity", type=Path, required=True, help="data/similarity (the similarity stage's tables)"
     )
     parser.add_argument("--similarity-metrics", type=Path, required=True, help="data/metrics/similarity.json")
+    parser.add_argument("--demos", type=Path, required=True, help="data/raw/demos.parquet")
+    parser.add_argument("--demonstrate-metrics", type=Path, required=True, help="data/metrics/demonstrate.json")
+    parser.add_argument("--task-results", type=Path, required=True, help="data/tasks/results.parquet")
+    parser.add_argument("--task-similarity-metrics", type=Path, required=True, help="data/metrics/task_similarity.json")
     parser.add_argument("--clustering-results", type=Path, required=True, help="data/uci_clustering/results.parquet")
     parser.add_argument("--clustering-latent", type=Path, required=True, help="data/uci_clustering/latent.parquet")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
@@ -46,7 +53,8 @@ def main() -> None:
     if args.figures.parent.resolve() != args.html.parent.resolve():
         parser.error("--figures must be a directory beside --html (the report links figures relatively)")
 
-    params = load_params(args.params).report
+    all_params = load_params(args.params)
+    params = all_params.report
     report = Report("holigrasp report", args.figures)
     add_dataset_section(report, args.objects, args.captures, params.contact_sheet_captures, params.seed)
     add_segmentation_section(report, args.quality)
@@ -54,6 +62,11 @@ def main() -> None:
                          params.painted_captures, params.seed)  # fmt: skip
     add_affordance_section(report, args.affordance_results)
     add_similarity_section(report, "affordance", args.similarity, args.similarity_metrics, THESIS_TABLE_0_10,
+                           args.clouds, args.captures)  # fmt: skip
+    add_demonstrations_section(report, args.demos, args.demonstrate_metrics, all_params.demonstrate.rules,
+                               args.captures, args.clouds)  # fmt: skip
+    add_tasks_section(report, args.task_results)
+    add_similarity_section(report, "task", args.similarity, args.task_similarity_metrics, THESIS_TABLE_0_12,
                            args.clouds, args.captures)  # fmt: skip
     add_uci_section(report, args.uci_results)
     add_clustering_section(report, args.clustering_results, args.clustering_latent)

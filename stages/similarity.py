@@ -8,8 +8,11 @@ From the per-split transforms of the ``affordances`` stage (one split mode, ``si
   KL divergence of every ordered pair, and each label's nearest neighbours (smallest KL(a ‖ b));
 * painted parts (eq. 44): point scores for a few positive captures per label.
 
-Labels come from the NPZ keys ``<label>/<mode>/<split>``; ``--kind`` says how a label maps to a
-column of the objects table (``affordance``: ``aff_<name>``), so the same stage serves tasks.
+Labels come from the NPZ keys ``<label>/<mode>/<split>``; ``--kind`` says what they are and where
+their positives are: ``affordance`` (column ``aff_<name>`` of ``objects.parquet``, a capture is
+positive when its object is) or ``task`` (column ``task_<name>`` of ``demos.parquet``, a capture
+is positive when a grasp on it is). A feature group is painted with the point words of the same
+name; a grasp vector's local group ``o_<name>`` with those of ``<name>``.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import pyarrow as pa
 from _common import StageError, run_stage, write_json
 from holigrasp.affordances import AFFORDANCES, THESIS_TABLE_0_10, column_name
 from holigrasp.features.stack import read_feature_groups
+from holigrasp.grasping.tasks import TASKS, THESIS_TABLE_0_12, task_column
 from holigrasp.io.tables import write_table
 from holigrasp.params import load_params
 from holigrasp.seeding import rng_for
@@ -34,7 +38,22 @@ from holigrasp.similarity.importance import column_magnitudes, group_importance,
 from holigrasp.similarity.painting import point_scores, point_weights
 
 log = logging.getLogger(__name__)
-KINDS = {"affordance": (AFFORDANCES, column_name, THESIS_TABLE_0_10)}
+
+
+def affordance_positives(label_table: pd.DataFrame, features: pd.DataFrame, label: str) -> np.ndarray:
+    objects = label_table.set_index("object_id")
+    return features[objects.loc[features.object_id, column_name(label)].to_numpy()].capture_id.to_numpy()
+
+
+def task_positives(label_table: pd.DataFrame, features: pd.DataFrame, label: str) -> np.ndarray:
+    return np.unique(label_table[label_table[task_column(label)].fillna(False).astype(bool)].capture_id)
+
+
+# kind -> (label names, captures positive for a label, the thesis's neighbour table and its metrics key)
+KINDS = {
+    "affordance": (AFFORDANCES, affordance_positives, THESIS_TABLE_0_10, "table_0_10"),
+    "task": (TASKS, task_positives, THESIS_TABLE_0_12, "table_0_12"),
+}
 
 KL = pa.schema([("source", pa.string()), ("target", pa.string()), ("kl", pa.float64())])
 IMPORTANCE = pa.schema([("label", pa.string()), ("group", pa.string()), ("share", pa.float64()),
@@ -84,8 +103,18 @@ def main() -> None:
     parser.add_argument("--params", type=Path, default=Path("params.yaml"), help="parameters file (section similarity)")
     parser.add_argument("--kind", choices=sorted(KINDS), default="affordance", help="what the labels are")
     parser.add_argument("--transforms", type=Path, required=True, help="learned L per label/mode/split (NPZ)")
-    parser.add_argument("--features", type=Path, required=True, help="data/features/objects.parquet (group map)")
-    parser.add_argument("--objects", type=Path, required=True, help="data/raw/objects.parquet (labels)")
+    parser.add_argument(
+        "--features",
+        type=Path,
+        required=True,
+        help="the features the transforms were learned on (group map): objects.parquet or grasps.parquet",
+    )
+    parser.add_argument(
+        "--labels",
+        type=Path,
+        required=True,
+        help="where the labels are: data/raw/objects.parquet (affordance) or data/raw/demos.parquet (task)",
+    )
     parser.add_argument("--point-words", type=Path, required=True, help="data/features/point_words.parquet")
     parser.add_argument("--kl", type=Path, required=True, help="output: ordered pairs and KL (Parquet)")
     parser.add_argument("--neighbours", type=Path, required=True, help="output: nearest labels (Parquet)")
@@ -96,7 +125,7 @@ def main() -> None:
     args = parser.parse_args()
 
     params = load_params(args.params).similarity
-    names, to_column, thesis = KINDS[args.kind]
+    names, positives_of, thesis, thesis_key = KINDS[args.kind]
     transforms, columns = read_transforms(args.transforms, params.mode)
     groups = read_feature_groups(args.features)
     if [c for cols in groups.values() for c in cols] != columns:
@@ -124,20 +153,20 @@ def main() -> None:
         raise StageError(str(exc)) from exc
 
     words = pd.read_parquet(args.point_words)
-    point_groups = [c for c in words.columns if c not in ("capture_id", "point")]
-    features = pd.read_parquet(args.features, columns=["capture_id", "object_id"])
-    objects = pd.read_parquet(args.objects).set_index("object_id")
+    word_columns = [c for c in words.columns if c not in ("capture_id", "point")]
+    word_of = {g: g.removeprefix("o_") for g in groups if g.removeprefix("o_") in word_columns}
+    features = pd.read_parquet(args.features, columns=["capture_id", "object_id"]).drop_duplicates("capture_id")
+    label_table = pd.read_parquet(args.labels)
     words_by_capture = {cid: frame.sort_values("point") for cid, frame in words.groupby("capture_id", sort=False)}
     painted_rows = []
     for label in labels:
-        positive = features[objects.loc[features.object_id, to_column(label)].to_numpy()].capture_id.to_numpy()
-        positive = np.array([c for c in positive if c in words_by_capture])
+        positive = np.array([c for c in positives_of(label_table, features, label) if c in words_by_capture])
         rng = rng_for(params.seed, "similarity", label)
         picks = sorted(rng.choice(positive, size=min(params.painted_per_affordance, len(positive)), replace=False))
-        weights = point_weights(importance[label], {g: group_idx[g] for g in point_groups})
+        weights = point_weights(importance[label], {g: group_idx[g] for g in word_of})
         for capture_id in picks:
             frame = words_by_capture[capture_id]
-            scores = point_scores({g: frame[g].to_numpy() for g in point_groups}, weights)
+            scores = point_scores({g: frame[w].to_numpy() for g, w in word_of.items()}, weights)
             painted_rows += [{"label": label, "capture_id": capture_id, "point": int(p), "score": float(s)}
                              for p, s in zip(frame.point.to_numpy(), scores, strict=True)]  # fmt: skip
 
@@ -159,7 +188,7 @@ def main() -> None:
         "labels": len(labels),
         "covariance": params.covariance,
         "mode": params.mode,
-        "table_0_10": table_overlap(neighbours, thesis),
+        thesis_key: table_overlap(neighbours, thesis),
         "mean_shrinkage": round(float(np.mean(shrinkage)), 6),
         "covariance_trace": {a: round(float(np.trace(g.covariance)), 6) for a, g in gaussians.items()},
         "painted_captures": len({(r["label"], r["capture_id"]) for r in painted_rows}),

@@ -81,3 +81,39 @@ def featurised(rendered, segmented, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("features")
     run_stage("features.py", *features_args(TEST_PARAMS, rendered, segmented, out))
     return out
+
+
+def demonstrate_args(params_path: Path, raw: Path, interim: Path, out: Path) -> list[str | Path]:
+    return [
+        "--params", params_path, "--captures", raw / "captures.parquet", "--objects", raw / "objects.parquet",
+        "--clouds", interim / "clouds", "--quality", interim / "segment_quality.parquet",
+        "--demos", out / "demos.parquet", "--metrics", out / "demonstrate.json", "--no-progress",
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def demonstrated(rendered, segmented, tmp_path_factory) -> Path:
+    """The simulated demonstrations on the tiny dataset (``demonstrate`` stage)."""
+    out = tmp_path_factory.mktemp("demos")
+    run_stage("demonstrate.py", *demonstrate_args(TEST_PARAMS, rendered, segmented, out))
+    return out
+
+
+def grasp_features_args(params_path: Path, raw: Path, interim: Path, features: Path, demos: Path,
+                        out: Path) -> list[str | Path]:  # fmt: skip
+    return [
+        "--params", params_path, "--demos", demos / "demos.parquet", "--captures", raw / "captures.parquet",
+        "--clouds", interim / "clouds", "--object-features", features / "objects.parquet",
+        "--point-words", features / "point_words.parquet", "--codebooks", features / "models" / "codebooks.npz",
+        "--features", out / "grasps.parquet", "--metrics", out / "grasp_features.json", "--no-progress",
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def grasp_featurised(rendered, segmented, featurised, demonstrated, tmp_path_factory) -> Path:
+    """The grasp features of the tiny demonstrations (``grasp_features`` stage)."""
+    out = tmp_path_factory.mktemp("grasp_features")
+    run_stage(
+        "grasp_features.py", *grasp_features_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated, out)
+    )
+    return out

@@ -41,9 +41,19 @@ def test_instance_splits_hold_out_whole_objects():
         assert 0 < y[test].sum() < len(test)
 
 
+def test_category_splits_hold_out_whole_categories_even_when_every_category_has_positives():
+    """Grasps of 12 categories whose labels are mixed within each category (as task labels are)."""
+    rng = np.random.default_rng(5)
+    categories = np.repeat([f"cat{i}" for i in range(12)], 20)
+    y = (rng.random(len(categories)) < np.repeat(rng.uniform(0.1, 0.9, 12), 20)).astype(int)
+    for train, test in splits(y, categories, "category", 5, 0.3, seed=6):
+        assert not set(categories[train]) & set(categories[test])
+        assert len(set(categories[test])) in (3, 4) and 0 < y[test].sum() < len(test)
+
+
 def test_unknown_split_mode():
     X, y, groups = grouped_problem()
-    with pytest.raises(ValueError, match="split mode 'views' is not one of random, instance"):
+    with pytest.raises(ValueError, match="split mode 'views' is not one of random, instance, category"):
         splits(y, groups, "views", 1, 0.3, 0)
 
 

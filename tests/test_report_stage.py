@@ -11,8 +11,9 @@ from holigrasp.affordances import AFFORDANCES
 from holigrasp.evaluation.uci_protocol import BALANCING, METHODS
 from holigrasp.features.stack import read_feature_groups
 from holigrasp.gplvm import protocol as clustering
+from holigrasp.grasping.tasks import TASKS
 from holigrasp.io.schemas import AFFORDANCE_RESULTS as RESULTS
-from holigrasp.io.schemas import UCI_RESULTS
+from holigrasp.io.schemas import TASK_RESULTS, UCI_RESULTS
 from holigrasp.io.tables import write_table
 from holigrasp.report.uci_section import accuracy_table
 
@@ -47,19 +48,32 @@ def uci_results(path):
     return path
 
 
-def similarity_outputs(rendered, featurised, out):
+def task_results(path):
+    """A results table of the ``tasks`` stage's schema with made-up scores."""
+    rng = np.random.default_rng(3)
+    rows = [{**dict.fromkeys(TASK_RESULTS.names), "task": t, "mode": mode, "split": 0, "method": m,
+             "f1": float(rng.uniform()), "accuracy": float(rng.uniform()), "positives": 5, "negatives": 9,
+             "nonzero_share": 0.3 if m == "rlmca" else None}
+            for t in TASKS for mode in ("random", "instance", "category")
+            for m in ("knn", "rlmca", "svm", "random")]  # fmt: skip
+    write_table(path, rows, TASK_RESULTS)
+    return path
+
+
+def similarity_outputs(kind, labels, features, point_words, out):
     """Run the ``similarity`` stage on random transforms over the tiny profile's real feature columns."""
-    columns = [c for cols in read_feature_groups(featurised / "objects.parquet").values() for c in cols]
+    columns = [c for cols in read_feature_groups(features).values() for c in cols]
     rng = np.random.default_rng(1)
-    transforms = {f"{a}/random/{s:02d}": rng.normal(size=(3, len(columns))) for a in AFFORDANCES for s in range(4)}
-    np.savez(out / "transforms.npz", columns=np.array(columns), **transforms)
+    names = AFFORDANCES if kind == "affordance" else TASKS
+    transforms = {f"{a}/random/{s:02d}": rng.normal(size=(3, len(columns))) for a in names for s in range(4)}
+    np.savez(out / f"{kind}_transforms.npz", columns=np.array(columns), **transforms)
+    metrics = "similarity.json" if kind == "affordance" else "task_similarity.json"
     run_stage(
-        "similarity.py", "--params", TEST_PARAMS, "--transforms", out / "transforms.npz",
-        "--features", featurised / "objects.parquet", "--objects", rendered / "objects.parquet",
-        "--point-words", featurised / "point_words.parquet", "--kl", out / "affordance_kl.parquet",
-        "--neighbours", out / "affordance_neighbours.parquet", "--importance", out / "affordance_importance.parquet",
-        "--weights", out / "affordance_weights.parquet", "--painted", out / "affordance_painted.parquet",
-        "--metrics", out / "similarity.json",
+        "similarity.py", "--params", TEST_PARAMS, "--kind", kind, "--transforms", out / f"{kind}_transforms.npz",
+        "--features", features, "--labels", labels, "--point-words", point_words, "--kl", out / f"{kind}_kl.parquet",
+        "--neighbours", out / f"{kind}_neighbours.parquet", "--importance", out / f"{kind}_importance.parquet",
+        "--weights", out / f"{kind}_weights.parquet", "--painted", out / f"{kind}_painted.parquet",
+        "--metrics", out / metrics,
     )  # fmt: skip
     return out
 
@@ -88,11 +102,15 @@ def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
     assert rows[-1][1] == "**95.0 ± 1.0**"  # Diag-LMNN has the best made-up mean
 
 
-def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
+def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, tmp_path):
     reports = tmp_path / "reports"
     results = affordance_results(tmp_path / "results.parquet")
     uci = uci_results(tmp_path / "uci.parquet")
-    similarity = similarity_outputs(rendered, featurised, tmp_path)
+    similarity = similarity_outputs("affordance", rendered / "objects.parquet", featurised / "objects.parquet",
+                                    featurised / "point_words.parquet", tmp_path)  # fmt: skip
+    similarity_outputs("task", demonstrated / "demos.parquet", grasp_featurised / "grasps.parquet",
+                       featurised / "point_words.parquet", tmp_path)  # fmt: skip
+    tasks = task_results(tmp_path / "tasks.parquet")
     clustering_results, clustering_latent = clustering_outputs(tmp_path)
     run_stage(
         "report.py", "--params", TEST_PARAMS, "--objects", rendered / "objects.parquet",
@@ -100,6 +118,8 @@ def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
         "--clouds", segmented / "clouds", "--features", featurised / "objects.parquet",
         "--point-words", featurised / "point_words.parquet", "--features-metrics", featurised / "features.json",
         "--affordance-results", results, "--uci-results", uci, "--similarity", similarity, "--similarity-metrics", similarity / "similarity.json",
+        "--demos", demonstrated / "demos.parquet", "--demonstrate-metrics", demonstrated / "demonstrate.json",
+        "--task-results", tasks, "--task-similarity-metrics", similarity / "task_similarity.json",
         "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
     )  # fmt: skip
     html = (reports / "index.html").read_text()
@@ -114,6 +134,9 @@ def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
         "affordance_painted_0",
         "affordance_kl",
         "cgplvm_latent",
+        "demonstrations",
+        "task_importance_0",
+        "task_kl",
     }
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
@@ -125,13 +148,17 @@ def test_report_links_every_figure(rendered, segmented, featurised, tmp_path):
     assert "### Table 0.3: accuracy (%) ± std" in markdown and "| RLMCA |" in markdown
     assert "thesis Table 0.10" in markdown and "| Tool |" in markdown
     assert "### Table 0.7: labelled, 30/70" in markdown and "| CGPLVM |" in markdown
+    assert "## Demonstrated task grasps" in markdown and "| HandleGrasp |" in markdown
+    assert "### Table 0.11, 70/30 splits holding out whole object categories" in markdown
+    assert "| HandleGrasp (5,9) |" in markdown and "thesis Table 0.12" in markdown
 
 
 def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
     result = run_stage(
         "report.py", "--objects", "x", "--captures", "x", "--quality", "x", "--clouds", "x", "--features", "x",
         "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--uci-results", "x", "--similarity", "x",
-        "--similarity-metrics", "x", "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
+        "--similarity-metrics", "x", "--demos", "x", "--demonstrate-metrics", "x", "--task-results", "x",
+        "--task-similarity-metrics", "x", "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
         "--markdown", tmp_path / "a" / "report.md", "--figures", tmp_path / "b" / "figures", check=False,
     )  # fmt: skip
     assert result.returncode == 2 and "--figures must be a directory beside --html" in result.stderr

@@ -10,7 +10,18 @@ from scipy.optimize import approx_fprime
 from sklearn.datasets import load_iris
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.metric.rlmca import RLMCA, column_shrink, rlmca_knn, rlmca_loss_grad, smooth_hinge, target_neighbours
+from holigrasp.metric.kernels import margin_loss_grad
+from holigrasp.metric.rlmca import (
+    RLMCA,
+    column_shrink,
+    margin_pair_weights,
+    pair_weighted_gradient,
+    rlmca_knn,
+    rlmca_loss_grad,
+    smooth_hinge,
+    squared_distances,
+    target_neighbours,
+)
 
 pytestmark = pytest.mark.unit
 
@@ -30,10 +41,9 @@ def test_gradient_matches_finite_differences(seed, lam, balanced, loss):
     X, y, rng = problem(seed)
     y[:4] = 0  # unbalance the classes a little
     targets = target_neighbours(X, y, 3)
-    impostors = y[:, None] != y[None, :]
     weights = len(y) / np.bincount(y)[y] if balanced else np.ones(len(y))
     L = rng.normal(size=(2, X.shape[1]))
-    args = (X, targets, impostors, weights, 0.7, lam, 2, loss)
+    args = (X, targets, y, weights, 0.7, lam, 2, loss)
     analytic = rlmca_loss_grad(L.ravel(), *args)[1]
     numeric = approx_fprime(L.ravel(), lambda flat: rlmca_loss_grad(flat, *args)[0], 1e-7)
     assert np.linalg.norm(numeric - analytic) / np.linalg.norm(analytic) < 1e-5
@@ -45,13 +55,30 @@ def test_loss_of_a_worked_example():
     y = np.array([0, 0, 1, 1])
     targets = target_neighbours(X, y, 1)  # 0<->1, 2<->3
     assert targets.ravel().tolist() == [1, 0, 3, 2]
-    value, _ = rlmca_loss_grad(np.array([1.0]), X, targets, y[:, None] != y[None, :], np.ones(4), 1.0, 0.0, 1)
+    value, _ = rlmca_loss_grad(np.array([1.0]), X, targets, y, np.ones(4), 1.0, 0.0, 1)
     d = lambda a, b: (X[a, 0] - X[b, 0]) ** 2  # noqa: E731
     pull = d(0, 1) + d(1, 0) + d(2, 3) + d(3, 2)
     margins = [
         d(i, j) - d(i, imp) + 1 for i, j in ((0, 1), (1, 0), (2, 3), (3, 2)) for imp in ((2, 3) if i < 2 else (0, 1))
     ]
     assert value == pytest.approx(pull + smooth_hinge(np.array(margins))[0].sum())
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("loss", ["smooth_hinge", "hinge"])
+def test_compiled_kernel_equals_the_numpy_pair_weights(seed, loss):
+    """The numba kernel against the N x N reference (margin_pair_weights + pair_weighted_gradient)."""
+    X, y, rng = problem(seed, n=60, dim=6, classes=2)
+    targets = target_neighbours(X, y, 3)
+    weights = len(y) / np.bincount(y)[y]
+    Z = X @ rng.normal(size=(3, X.shape[1])).T
+    value, grad_z = margin_loss_grad(Z, targets, y, weights, 1.0, 0.7, loss)
+    ref_value, A = margin_pair_weights(squared_distances(Z), targets, y[:, None] != y[None, :], weights, 1.0, 0.7, loss)
+    degree = A.sum(1) + A.sum(0)
+    ref_grad_z = 2.0 * (degree[:, None] * Z - A @ Z - A.T @ Z)  # 2 S Z, S = diag(A1 + A'1) - A - A'
+    assert value == pytest.approx(ref_value, rel=1e-12)
+    np.testing.assert_allclose(grad_z, ref_grad_z, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(grad_z.T @ X, pair_weighted_gradient(Z, X, A), rtol=1e-10, atol=1e-10)
 
 
 def test_smooth_hinge_is_continuous_and_differentiable():

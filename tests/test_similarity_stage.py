@@ -51,7 +51,7 @@ def inputs(root, splits=6, seed=0):
 
 def args(root, out, params=TEST_PARAMS):
     return ["--params", params, "--transforms", root / "transforms.npz", "--features", root / "features.parquet",
-            "--objects", root / "objects.parquet", "--point-words", root / "point_words.parquet",
+            "--labels", root / "objects.parquet", "--point-words", root / "point_words.parquet",
             "--kl", out / "affordance_kl.parquet", "--neighbours", out / "affordance_neighbours.parquet",
             "--importance", out / "affordance_importance.parquet", "--weights", out / "affordance_weights.parquet",
             "--painted", out / "affordance_painted.parquet", "--metrics", out / "similarity.json"]  # fmt: skip

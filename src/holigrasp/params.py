@@ -193,12 +193,12 @@ class FeatureParams(_Section):
     material: MaterialParams
 
 
-class AffordanceParams(_Section):
-    """The ``affordances`` stage: RLMCA per affordance against kNN and linear SVM (thesis §4.f.2)."""
+class ProtocolParams(_Section):
+    """The evaluation protocol of thesis §4.f.2 / §5.h.2 (:mod:`holigrasp.evaluation.protocol`)."""
 
     seed: int = Field(ge=0)
     workers: int = Field(ge=1, le=64)
-    modes: list[Literal["random", "instance"]] = Field(min_length=1)
+    modes: list[Literal["random", "instance", "category"]] = Field(min_length=1)
     splits: int = Field(ge=1, le=1000)
     test_size: float = Field(gt=0.0, lt=1.0)
     cv_folds: int = Field(ge=2, le=20)
@@ -211,6 +211,73 @@ class AffordanceParams(_Section):
     tol: float = Field(gt=0.0)
     pca_grid: list[Annotated[int, Field(ge=0, le=20)]] = Field(min_length=1)
     svm_c: float = Field(gt=0.0)
+
+
+class AffordanceParams(ProtocolParams):
+    """The ``affordances`` stage: RLMCA per affordance against kNN and linear SVM (thesis §4.f.2)."""
+
+    modes: list[Literal["random", "instance"]] = Field(min_length=1)
+
+
+class TaskParams(ProtocolParams):
+    """The ``tasks`` stage: RLMCA per task on the grasp features against kNN, linear SVM and random (§5.h.2)."""
+
+
+class TaskRuleParams(_Section):
+    """Thresholds of the task rules (:mod:`holigrasp.grasping.rules`): shares of the box's points, positions 0-1."""
+
+    min_box_points: int = Field(ge=1)
+    part_share: Prob  # handle / top grasps: this share of the box on that part
+    body_share: Prob  # body grasps (Squeeze, Pouring)
+    enclosure: Prob  # Squeeze: share of the body between the finger planes inside the opening
+    squeeze_middle: list[Prob] = Field(min_length=2, max_length=2)  # Squeeze: range on the body's main axis
+    tool_far: Prob  # Tool: position on the handle from the head's end
+    handover_free: Prob  # HandOver: share of the object's points left outside the box
+    handover_end: Annotated[float, Field(ge=0.0, le=0.5)]  # HandOver: within this of either end of the main axis
+    pour_top_cos: Annotated[float, Field(ge=-1.0, le=1.0)]  # Pouring: approach at most this towards the object's top
+    pour_clear: Prob  # Pouring: the top share of the object's height the box must leave clear
+    pickup_arm_m: float = Field(gt=0.0)  # PickUp: horizontal lever of the centre of mass about the closing axis
+    pickup_top_share: Prob  # PickUp, HandOver: at most this share of the box on a removable top
+
+    @model_validator(mode="after")
+    def _middle(self) -> TaskRuleParams:
+        if self.squeeze_middle[0] >= self.squeeze_middle[1]:
+            raise ValueError(f"squeeze_middle {self.squeeze_middle} must be an increasing pair")
+        return self
+
+
+class DemonstrateParams(_Section):
+    """The ``demonstrate`` stage: simulated task grasps (:mod:`holigrasp.grasping.demonstrator`) or a file of them."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    source: Literal["sim", "file"]
+    file: str  # source: file -- Parquet or CSV of demonstrated grasps (data/external/README.md)
+    strict: bool  # source: file -- true: an invalid row fails the stage; false: it is skipped with its reason
+    counts: Literal["full", "thesis"]  # thesis: per task, the (positives, negatives) of thesis Table 0.11
+    grasps_per_task: int = Field(ge=1, le=50)
+    random_per_capture: int = Field(ge=0, le=50)
+    attempts: int = Field(ge=1, le=1000)
+    surface_samples: int = Field(ge=100)
+    depth_m: Range
+    height_m: Range
+    width_margin_m: NonNeg
+    max_width_m: float = Field(gt=0.0)
+    table_clearance_m: NonNeg
+    max_approach_z: Annotated[float, Field(ge=-1.0, le=1.0)]
+    position_noise_m: NonNeg
+    approach_noise_deg: NonNeg
+    mislabel_rate: Prob
+    rules: TaskRuleParams
+
+
+class GraspFeatureParams(_Section):
+    """The ``grasp_features`` stage: the §5.g.1 grasp vector (families from ``features``, RANSAC cheaper on a box)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    ransac_iterations: int = Field(ge=10, le=100000)  # per primitive, on the box's points
+    ransac_max_points: int = Field(ge=50)  # the box's points are subsampled (seeded) to this many
 
 
 class UciParams(_Section):
@@ -278,6 +345,9 @@ class Params(_Section):
     segment: SegmentParams
     features: FeatureParams
     affordances: AffordanceParams
+    demonstrate: DemonstrateParams
+    grasp_features: GraspFeatureParams
+    tasks: TaskParams
     uci: UciParams
     similarity: SimilarityParams
     uci_clustering: ClusteringParams

@@ -2,9 +2,12 @@
 
 For one binary labelling y of the captures:
 
-* splits: ``n_splits`` stratified 70/30 train/test splits, either at random over captures
-  (the thesis) or with whole object instances held out (every view of a test instance is
-  unseen in training; views of one instance on both sides flatter every method);
+* splits: ``n_splits`` stratified 70/30 train/test splits, either at random over the samples
+  (the thesis) or holding out whole groups: object instances (every view of a test instance is
+  unseen in training; views of one instance on both sides flatter every method) or, for grasps,
+  whole object categories (TaskGrasp's held-out-class split). Grouped splits stratify the
+  groups by whether most of their samples are positive (unstratified when either kind has fewer
+  than two groups);
 * within each training part: standardise; cross-validate ``cv_folds``-fold (grouped by
   instance in the held-out mode) over the grid of c and λ for RLMCA, and over the PCA
   dimension (0 = none) for the kNN and linear-SVM baselines; F1 of the pooled out-of-fold
@@ -12,7 +15,11 @@ For one binary labelling y of the captures:
 * the initialisation protocol of §3.d.1: the cross-validation fits start from random
   transforms, and the final fit on the whole training part starts from the single
   cross-validation transform whose fold scored best (over all folds and parameters);
-* scores on the test part: F1 of the positive class and accuracy.
+* scores on the test part: F1 of the positive class and accuracy; a uniform random classifier
+  (the thesis's "Random" column of Table 0.11) as a floor where asked for.
+
+:func:`split_jobs` and :func:`evaluate_split` run the whole protocol for one label, so the
+``affordances`` and ``tasks`` stages share it; :func:`summary` makes their headline metrics.
 
 A cross-validation fold whose training part has fewer than k + 1 members of a class cannot
 train RLMCA and is left out of that parameter's pooled score; the choice is recorded.
@@ -25,16 +32,21 @@ from dataclasses import dataclass
 from itertools import product
 
 import numpy as np
+import pandas as pd
 from sklearn.decomposition import PCA
+from sklearn.dummy import DummyClassifier
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import accuracy_score, f1_score
-from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold, StratifiedShuffleSplit
+from sklearn.model_selection import ShuffleSplit, StratifiedGroupKFold, StratifiedKFold, StratifiedShuffleSplit
 from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
-from sklearn.svm import LinearSVC
 
+from holigrasp.evaluation.linear_svm import SquaredHingeSVC
 from holigrasp.metric.rlmca import RLMCA
+from holigrasp.seeding import rng_for
+
+GROUPED_MODES = ("instance", "category")
 
 
 @dataclass(frozen=True)
@@ -53,16 +65,30 @@ class ProtocolSettings:
     svm_c: float
 
 
+def settings_from(params) -> ProtocolSettings:
+    """The protocol's hyper-parameters from a stage's params section (``affordances`` or ``tasks``)."""
+    return ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_grid),
+                            params.cv_folds, params.max_iter, params.max_iter_cv, params.tol, tuple(params.pca_grid),
+                            params.svm_c)  # fmt: skip
+
+
 def splits(y: np.ndarray, groups: np.ndarray, mode: str, n_splits: int, test_size: float, seed: int):
-    """``n_splits`` (train, test) index pairs, stratified; ``mode`` is ``random`` or ``instance``."""
+    """``n_splits`` (train, test) index pairs, stratified.
+
+    ``mode`` is ``random`` (over the samples) or one of :data:`GROUPED_MODES` (whole ``groups``
+    held out: pass object ids for ``instance``, categories for ``category``).
+    """
     if mode == "random":
         sss = StratifiedShuffleSplit(n_splits=n_splits, test_size=test_size, random_state=seed)
         return [(np.sort(a), np.sort(b)) for a, b in sss.split(np.zeros(len(y)), y)]
-    if mode != "instance":
-        raise ValueError(f"split mode {mode!r} is not one of random, instance")
+    if mode not in GROUPED_MODES:
+        raise ValueError(f"split mode {mode!r} is not one of random, {', '.join(GROUPED_MODES)}")
     names, inverse = np.unique(groups, return_inverse=True)
-    group_label = np.array([int(np.round(y[inverse == g].mean())) for g in range(len(names))])
-    sss = StratifiedShuffleSplit(n_splits=n_splits, test_size=test_size, random_state=seed)
+    group_label = np.array([int(y[inverse == g].mean() >= 0.5) for g in range(len(names))])  # mostly positive
+    if np.bincount(group_label, minlength=2).min() >= 2:
+        sss = StratifiedShuffleSplit(n_splits=n_splits, test_size=test_size, random_state=seed)
+    else:  # one kind of group is too rare to stratify on
+        sss = ShuffleSplit(n_splits=n_splits, test_size=test_size, random_state=seed)
     out = []
     for g_train, _ in sss.split(np.zeros(len(names)), group_label):
         train = np.isin(inverse, g_train)
@@ -92,7 +118,7 @@ def _trainable(y: np.ndarray, k: int) -> bool:
     return len(np.unique(y)) == 2 and np.bincount(y.astype(int)).min() >= k + 1
 
 
-def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable):
+def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, target_groups=None):
     """Pick a metric-learning setting by pooled out-of-fold ``score``; keep the best fold's transform.
 
     ``make(setting, y)`` builds a pipeline, to be fit on labels ``y``, whose second-to-last step
@@ -111,7 +137,8 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
             for a, b in folds:
                 if not trainable(y[a]):
                     continue
-                model = make(setting, y[a]).fit(X[a], y[a])
+                model = make(setting, y[a])
+                model.fit(X[a], y[a], **_groups_param(model, target_groups, a))
                 p = model.predict(X[b])
                 truth.append(y[b])
                 pred.append(p)
@@ -125,12 +152,22 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
     return chosen, float(pooled[chosen]), init
 
 
+def _groups_param(model: Pipeline, target_groups, rows) -> dict:
+    """Fit parameters routing the samples' groups to the transform step (RLMCA's target neighbours)."""
+    return {} if target_groups is None else {f"{model.steps[-2][0]}__groups": target_groups[rows]}
+
+
 def _f1(y_true, y_pred) -> float:
     return float(f1_score(y_true, y_pred, zero_division=0.0))
 
 
-def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, grouped: bool, seed: int) -> dict:
-    """Cross-validate c and λ, fit from the best fold's transform, score on the test part."""
+def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, grouped: bool, seed: int,
+                   target_groups=None) -> dict:  # fmt: skip
+    """Cross-validate c and λ, fit from the best fold's transform, score on the test part.
+
+    ``target_groups`` (all samples' objects), optional: RLMCA takes its target neighbours from
+    other objects (:meth:`holigrasp.metric.rlmca.RLMCA.fit`).
+    """
     Xt, yt, gt = X[train], y[train], groups[train]
     if not _trainable(yt, settings.k):
         counts = np.bincount(yt.astype(int), minlength=2).tolist()
@@ -141,11 +178,13 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
     chosen, cv_f1, init = cross_validate_transform(
         lambda s, _: _rlmca(settings, s["c"], s["lam"], "random", settings.max_iter_cv, seed),
         grid, Xt, yt, folds, _f1, lambda labels: _trainable(labels, settings.k),
+        None if target_groups is None else target_groups[train],
     )  # fmt: skip
     c_best, lam_best = grid[chosen]["c"], grid[chosen]["lam"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        final = _rlmca(settings, c_best, lam_best, init, settings.max_iter, seed).fit(Xt, yt)
+        final = _rlmca(settings, c_best, lam_best, init, settings.max_iter, seed)
+        final.fit(Xt, yt, **_groups_param(final, None if target_groups is None else target_groups[train], slice(None)))
     rlmca = final.named_steps["rlmca"]
     return {
         **_scores(y[test], final.predict(X[test])),
@@ -155,37 +194,127 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
     }  # fmt: skip
 
 
+def _classifier(kind: str, settings: ProtocolSettings):
+    if kind == "knn":
+        return KNeighborsClassifier(settings.k)
+    return SquaredHingeSVC(C=settings.svm_c)  # LinearSVC's objective, solved by L-BFGS
+
+
 def evaluate_baseline(
     X, y, train, test, groups, kind: str, settings: ProtocolSettings, grouped: bool, seed: int
 ) -> dict:
-    """kNN (k as RLMCA) or linear SVM with the PCA dimension (0 = none) chosen by cross-validation."""
+    """kNN (k as RLMCA) or linear SVM with the PCA dimension (0 = none) chosen by cross-validation.
+
+    Per fold one PCA (eigendecomposition of the covariance) with the largest dimension of the grid is fitted and every
+    smaller dimension takes its leading components, which equals fitting each dimension alone.
+    """
     Xt, yt, gt = X[train], y[train], groups[train]
     folds = _folds(yt, gt, settings.cv_folds, seed, grouped)
     max_dim = min(X.shape[1], 20)
-
-    def make(dim):
-        steps = [("scale", StandardScaler())]
-        if dim:
-            steps.append(("pca", PCA(n_components=dim, random_state=seed)))
-        clf = (
-            KNeighborsClassifier(settings.k)
-            if kind == "knn"
-            else LinearSVC(C=settings.svm_c, random_state=seed, max_iter=10000)
-        )
-        return Pipeline([*steps, ("clf", clf)])
-
     dims = [d for d in settings.pca_grid if d <= max_dim and all(d <= len(a) for a, _ in folds)]
-    pooled = {}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
+    truth, pred = [], {dim: [] for dim in dims}
+    for a, b in folds:
+        if len(np.unique(yt[a])) < 2:
+            continue
+        scaler = StandardScaler().fit(Xt[a])
+        A, B = scaler.transform(Xt[a]), scaler.transform(Xt[b])
+        if max(dims) > 0:
+            pca = PCA(n_components=max(dims), svd_solver="covariance_eigh").fit(A)
+            PA, PB = pca.transform(A), pca.transform(B)
+        truth.append(yt[b])
         for dim in dims:
-            truth, pred = [], []
-            for a, b in folds:
-                if len(np.unique(yt[a])) < 2:
-                    continue
-                truth.append(yt[b])
-                pred.append(make(dim).fit(Xt[a], yt[a]).predict(Xt[b]))
-            pooled[dim] = f1_score(np.concatenate(truth), np.concatenate(pred), zero_division=0.0) if truth else -1.0
-        best = max(dims, key=lambda d: (pooled[d], -d))
-        model = make(best).fit(Xt, yt)
+            train_part, test_part = (A, B) if dim == 0 else (PA[:, :dim], PB[:, :dim])
+            pred[dim].append(_classifier(kind, settings).fit(train_part, yt[a]).predict(test_part))
+    pooled = {dim: f1_score(np.concatenate(truth), np.concatenate(pred[dim]), zero_division=0.0) if truth else -1.0
+              for dim in dims}  # fmt: skip
+    best = max(dims, key=lambda d: (pooled[d], -d))
+    steps = [("scale", StandardScaler())] + (
+        [("pca", PCA(n_components=best, svd_solver="covariance_eigh"))] if best else []
+    )
+    model = Pipeline([*steps, ("clf", _classifier(kind, settings))]).fit(Xt, yt)
     return {**_scores(y[test], model.predict(X[test])), "pca_dim": int(best), "cv_f1": float(pooled[best])}
+
+
+def evaluate_random(y, train, test, seed: int) -> dict:
+    """A classifier that says yes or no with equal probability, whatever the input (thesis Table 0.11)."""
+    model = DummyClassifier(strategy="uniform", random_state=seed).fit(np.zeros((len(train), 1)), y[train])
+    return _scores(y[test], model.predict(np.zeros((len(test), 1))))
+
+
+@dataclass(frozen=True)
+class SplitJob:
+    """One (label, split mode, split) of the protocol; ``methods`` among knn, rlmca, svm, random."""
+
+    X: np.ndarray
+    y: np.ndarray
+    groups: np.ndarray
+    label: str
+    mode: str
+    index: int
+    train: np.ndarray
+    test: np.ndarray
+    settings: ProtocolSettings
+    seed: int
+    methods: tuple[str, ...]
+    target_groups: np.ndarray | None = None
+
+
+def split_jobs(stage: str, label: str, X, y, groups_by_mode: dict[str, np.ndarray], n_splits: int, test_size: float,
+               base_seed: int, settings: ProtocolSettings, methods: tuple[str, ...],
+               target_groups: np.ndarray | None = None) -> list[SplitJob]:  # fmt: skip
+    """The jobs of one label: ``n_splits`` per mode in ``groups_by_mode`` (mode → the groups it holds out).
+
+    Split seeds come from ``(base_seed, "splits", label, mode)``, fit seeds from
+    ``(base_seed, stage, label, mode, split)``. ``target_groups``: see :func:`evaluate_rlmca`.
+    """
+    jobs = []
+    for mode, groups in groups_by_mode.items():
+        seed = int(rng_for(base_seed, "splits", label, mode).integers(2**31))
+        for index, (train, test) in enumerate(splits(y, groups, mode, n_splits, test_size, seed)):
+            fit_seed = int(rng_for(base_seed, stage, label, mode, str(index)).integers(2**31))
+            jobs.append(SplitJob(X, y, groups, label, mode, index, train, test, settings, fit_seed, methods,
+                                 target_groups))  # fmt: skip
+    return jobs
+
+
+def evaluate_split(job: SplitJob) -> tuple[list[dict], np.ndarray]:
+    """Every method of ``job`` on its split: result rows (``label``, ``mode``, ``split``, ``method``, scores,
+    chosen parameters) and RLMCA's learned L. ValueError if RLMCA cannot be trained on the split."""
+    grouped = job.mode in GROUPED_MODES
+    base = {"label": job.label, "mode": job.mode, "split": job.index, "positives": int(job.y.sum()),
+            "negatives": int(len(job.y) - job.y.sum())}  # fmt: skip
+    rlmca = evaluate_rlmca(job.X, job.y, job.train, job.test, job.groups, job.settings, grouped, job.seed,
+                           job.target_groups)  # fmt: skip
+    components = rlmca.pop("components")
+    rows = []
+    for method in job.methods:
+        if method == "rlmca":
+            scores = rlmca
+        elif method == "random":
+            scores = evaluate_random(job.y, job.train, job.test, job.seed)
+        else:
+            scores = evaluate_baseline(job.X, job.y, job.train, job.test, job.groups, method, job.settings, grouped,
+                                       job.seed)  # fmt: skip
+        rows.append({**base, "method": method, **scores})
+    return rows, components
+
+
+def summary(results: pd.DataFrame, methods: tuple[str, ...], label_column: str) -> dict:
+    """Mean F1 and accuracy per method over labels and splits, per mode (the random mode also at the top level)."""
+
+    def per_method(frame):
+        out = {}
+        for method in methods:
+            part = frame[frame.method == method]
+            out[method] = {"f1": round(float(part.f1.mean()), 6), "accuracy": round(float(part.accuracy.mean()), 6)}
+        out["rlmca"]["nonzero_share"] = round(float(frame[frame.method == "rlmca"].nonzero_share.mean()), 6)
+        return out
+
+    modes = {mode: per_method(frame) for mode, frame in results.groupby("mode", sort=True)}
+    top = modes.get("random", next(iter(modes.values())))
+    return {
+        **top,
+        "by_mode": modes,
+        f"{label_column}s": int(results[label_column].nunique()),
+        "splits": int(results.split.nunique()),
+    }

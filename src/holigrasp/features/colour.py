@@ -42,13 +42,18 @@ def quantise_colours(
     crop = region.crop(rgb)
     patches = felzenszwalb(crop, scale=scale, sigma=sigma, min_size=min_size)
     nearest = nearest_palette(crop)
-    k = len(PALETTE)
     patch_ids = patches[region.v, region.u]
-    votes = np.zeros((patches.max() + 1, k), dtype=np.int64)
+    votes = np.zeros((patches.max() + 1, len(PALETTE)), dtype=np.int64)
     np.add.at(votes, (patch_ids, nearest[region.v, region.u]), 1)
     words = np.argmax(votes, axis=1)[patch_ids]
-    hist = normalised_histogram(words, k)
-    nonzero = hist[hist > 0]
-    lab = PALETTE_LAB[words]
-    stats = np.concatenate([[-(nonzero * np.log(nonzero)).sum()], lab.mean(0), lab.var(0)])
+    hist, stats = colour_histogram(words)
     return hist, stats, words
+
+
+def colour_histogram(words: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Histogram (15,) and statistics (7,) of a point set from its palette words (the object, or a grasp box)."""
+    hist = normalised_histogram(words, len(PALETTE))
+    nonzero = hist[hist > 0]
+    lab = PALETTE_LAB[words] if len(words) else np.zeros((1, 3))
+    stats = np.concatenate([[-(nonzero * np.log(nonzero)).sum()], lab.mean(0), lab.var(0)])
+    return hist, stats

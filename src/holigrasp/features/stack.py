@@ -31,7 +31,7 @@ import numpy as np
 
 from holigrasp.catalogue.catalogue import MATERIALS
 from holigrasp.features.codebook import assign_words
-from holigrasp.features.colour import PALETTE, STATS, quantise_colours
+from holigrasp.features.colour import PALETTE, STATS, colour_histogram, quantise_colours
 from holigrasp.features.gradients import NAMES as GRADIENT_GROUPS
 from holigrasp.features.gradients import gradient_features
 from holigrasp.features.hog import hog_blocks
@@ -92,6 +92,46 @@ def codebook_descriptors(cloud: Cloud, rgb: np.ndarray, params: FeatureParams) -
     return out
 
 
+def point_set_group_names(params: FeatureParams) -> list[str]:
+    """The groups :func:`point_set_groups` computes, in :func:`feature_groups` order."""
+    names = ["volume", "shape", "dimensions", "elongation", "intensity", "colour", "colour_stats"]
+    return names + [fpfh_group(r) for r in params.fpfh_radii_m] + ["hog"]
+
+
+def point_set_groups(
+    cloud: Cloud,
+    words: dict[str, np.ndarray],
+    rgb: np.ndarray,
+    params: FeatureParams,
+    hog_codebook: np.ndarray,
+    rng: np.random.Generator,
+) -> dict[str, np.ndarray]:
+    """The families that describe any set of an object's points: the whole object, or a grasp box (§5.g.1).
+
+    Volume, RANSAC shape / dimensions / elongation, and the HoG bag of words over the set's
+    image region are computed from the set itself; intensity, colour (histogram and
+    statistics) and FPFH words come from ``words``, each point's bin or codeword computed
+    once on the whole object (a point's FPFH describes its neighbourhood on the object,
+    whichever box it falls in). So the set of all points gives the object's features.
+    """
+    fit = fit_primitives(cloud.points, cloud.normals, params.ransac_iterations, params.ransac_distance_m,
+                         params.ransac_max_points, rng)  # fmt: skip
+    colour_hist, colour_stats = colour_histogram(words["colour"])
+    groups = {
+        "volume": np.array([convex_hull_volume(cloud.points)]),
+        "shape": np.array([fit.scores[p] for p in PRIMITIVES]),
+        "dimensions": np.array(fit.dimensions),
+        "elongation": np.array(fit.elongation),
+        "intensity": normalised_histogram(words["intensity"], params.histogram_bins),
+        "colour": colour_hist,
+        "colour_stats": colour_stats,
+        **{g: normalised_histogram(words[g], params.fpfh_words) for g in map(fpfh_group, params.fpfh_radii_m)},
+        "hog": normalised_histogram(assign_words(hog_blocks(rgb, cloud.pixels, params.hog_cell_px), hog_codebook),
+                                    len(hog_codebook)),
+    }  # fmt: skip
+    return {g: np.asarray(groups[g], dtype=np.float64) for g in point_set_group_names(params)}
+
+
 def stack_features(
     cloud: Cloud,
     rgb: np.ndarray,
@@ -107,30 +147,20 @@ def stack_features(
     groups : {group: (n_columns,) float64} in :func:`feature_groups` order.
     words : {point group: (N,) int} bin or codeword of every point.
     """
-    fit = fit_primitives(cloud.points, cloud.normals, params.ransac_iterations, params.ransac_distance_m,
-                         params.ransac_max_points, rng)  # fmt: skip
     histograms, gradient_bins = gradient_features(rgb, cloud.pixels, params.histogram_bins, params.gradient_sigma_px,
                                                   params.gradient_max)  # fmt: skip
-    colour_hist, colour_stats, colour_words = quantise_colours(
-        rgb, cloud.pixels, params.felzenszwalb_scale, params.felzenszwalb_sigma, params.felzenszwalb_min_size
-    )
-    region = object_region(cloud.pixels, rgb.shape[:2], margin=int(params.material.sift_size_px))
-    groups: dict[str, np.ndarray] = {
-        "volume": np.array([convex_hull_volume(cloud.points)]),
-        "shape": np.array([fit.scores[p] for p in PRIMITIVES]),
-        "dimensions": np.array(fit.dimensions),
-        "elongation": np.array(fit.elongation),
-        "material": material.scores(region.crop(rgb), region.mask),
-        **histograms,
-        "colour": colour_hist,
-        "colour_stats": colour_stats,
-    }
     words: dict[str, np.ndarray] = {g: gradient_bins[:, k] for k, g in enumerate(GRADIENT_GROUPS)}
-    words["colour"] = colour_words
-    for name, descriptors in codebook_descriptors(cloud, rgb, params).items():
-        assigned = assign_words(descriptors, codebooks[name])
-        groups[name] = normalised_histogram(assigned, len(codebooks[name]))
-        if name != "hog":
-            words[name] = assigned
+    words["colour"] = quantise_colours(
+        rgb, cloud.pixels, params.felzenszwalb_scale, params.felzenszwalb_sigma, params.felzenszwalb_min_size
+    )[2]
+    for radius in params.fpfh_radii_m:
+        name = fpfh_group(radius)
+        words[name] = assign_words(fpfh(cloud.points, cloud.normals, radius, params.fpfh_max_nn), codebooks[name])
+    region = object_region(cloud.pixels, rgb.shape[:2], margin=int(params.material.sift_size_px))
+    groups = {
+        **point_set_groups(cloud, words, rgb, params, codebooks["hog"], rng),
+        "material": material.scores(region.crop(rgb), region.mask),
+        **{g: histograms[g] for g in GRADIENT_GROUPS[1:]},
+    }
     order = feature_groups(params)
     return {g: np.asarray(groups[g], dtype=np.float64) for g in order}, words

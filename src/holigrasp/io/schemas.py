@@ -85,24 +85,30 @@ METADATA = {
     "units": {"length": "m", "angle": "deg", "time": "ns"},
 }
 
-# data/affordances/results.parquet: one row per affordance, split mode, split and method
-AFFORDANCE_RESULTS = pa.schema(
-    [
-        ("affordance", pa.string()),
-        ("mode", pa.string()),
-        ("split", pa.int32()),
-        ("method", pa.string()),
-        ("f1", pa.float64()),
-        ("accuracy", pa.float64()),
-        ("positives", pa.int32()),
-        ("negatives", pa.int32()),
-        ("nonzero_share", pa.float64()),
-        ("c", pa.float64()),
-        ("lam", pa.float64()),
-        ("pca_dim", pa.int32()),
-        ("cv_f1", pa.float64()),
-    ]  # fmt: skip
-)
+
+def protocol_results_schema(label_column: str) -> pa.Schema:
+    """One row per label (``affordance`` or ``task``), split mode, split and method of the evaluation protocol."""
+    return pa.schema(
+        [
+            (label_column, pa.string()),
+            ("mode", pa.string()),
+            ("split", pa.int32()),
+            ("method", pa.string()),
+            ("f1", pa.float64()),
+            ("accuracy", pa.float64()),
+            ("positives", pa.int32()),
+            ("negatives", pa.int32()),
+            ("nonzero_share", pa.float64()),
+            ("c", pa.float64()),
+            ("lam", pa.float64()),
+            ("pca_dim", pa.int32()),
+            ("cv_f1", pa.float64()),
+        ]  # fmt: skip
+    )
+
+
+AFFORDANCE_RESULTS = protocol_results_schema("affordance")  # data/affordances/results.parquet
+TASK_RESULTS = protocol_results_schema("task")  # data/tasks/results.parquet
 
 UCI_RESULTS = pa.schema(
     [

@@ -22,9 +22,9 @@ Choices where the thesis is ambiguous
 * Optimisation. For λ = 0 the objective is smooth and its gradient (eq. 11) goes to L-BFGS
   (scipy). For λ > 0 the l1/l2 term is not differentiable at a zero column, and plain
   gradient descent with eq. 16's subgradient only shrinks columns towards zero; we use
-  accelerated proximal gradient (FISTA with backtracking) instead: a gradient step on the
-  smooth part, then the proximal map of λ Σ‖L_m‖, which scales column m by
-  max(0, 1 − tλ/‖L_m‖) and so sets irrelevant columns exactly to zero. The full gradient of
+  proximal gradient with Barzilai–Borwein steps (SpaRSA, :func:`proximal_gradient`) instead: a
+  gradient step on the smooth part, then the proximal map of λ Σ‖L_m‖, which scales column m
+  by max(0, 1 − tλ/‖L_m‖) and so sets irrelevant columns exactly to zero. The full gradient of
   eq. 42 (eq. 11 + eq. 16) is :func:`rlmca_loss_grad`. A column counts as zero when its norm
   is below ``zero_tol`` times the largest one (:meth:`nonzero_columns`).
 
@@ -50,6 +50,8 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from holigrasp.metric.kernels import margin_loss_grad
+
 
 def smooth_hinge(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """h(z) and h'(z) of the smooth hinge (module docstring)."""
@@ -72,13 +74,24 @@ def squared_distances(Z: np.ndarray) -> np.ndarray:
     return np.maximum(sq[:, None] + sq[None, :] - 2.0 * Z @ Z.T, 0.0)
 
 
-def target_neighbours(X: np.ndarray, y: np.ndarray, k: int) -> np.ndarray:
-    """(N, k) indices of each point's k nearest same-class points in the input space."""
+def target_neighbours(X: np.ndarray, y: np.ndarray, k: int, groups: np.ndarray | None = None) -> np.ndarray:
+    """(N, k) indices of each point's k nearest same-class points in the input space, nearest first.
+
+    With ``groups``, same-class points of *other* groups come first (nearest first), and points
+    of the point's own group only fill the slots that other groups cannot. Ties go to the lower
+    index.
+    """
     dist = squared_distances(X)
-    same = y[:, None] == y[None, :]
-    np.fill_diagonal(same, False)
-    dist = np.where(same, dist, np.inf)
-    return np.argsort(dist, axis=1, kind="stable")[:, :k]
+    invalid = y[:, None] != y[None, :]
+    np.fill_diagonal(invalid, True)
+    if groups is not None:  # own-group candidates rank after every other-group one
+        own = np.asarray(groups)[:, None] == np.asarray(groups)[None, :]
+        dist = np.where(own, dist + (dist.max() + 1.0), dist)
+    dist[invalid] = np.inf
+    nearest = np.argpartition(dist, k - 1, axis=1)[:, :k] if k < len(y) else np.argsort(dist, axis=1)[:, :k]
+    rows = np.arange(len(y))[:, None]
+    order = np.lexsort((nearest, dist[rows, nearest]), axis=1)
+    return nearest[rows, order]
 
 
 def pair_weighted_gradient(Z: np.ndarray, X: np.ndarray, A: np.ndarray) -> np.ndarray:
@@ -132,7 +145,7 @@ def rlmca_loss_grad(
     flat_L: np.ndarray,
     X: np.ndarray,
     targets: np.ndarray,
-    impostor_mask: np.ndarray,
+    labels: np.ndarray,
     weights: np.ndarray,
     c: float,
     lam: float,
@@ -143,13 +156,15 @@ def rlmca_loss_grad(
 
     Parameters
     ----------
-    X : (N, D) training data. targets : (N, k) target neighbours. impostor_mask : (N, N) bool,
-    y_il. weights : (N,) w_i. c, lam : impostor weight and column penalty.
+    X : (N, D) training data. targets : (N, k) target neighbours. labels : (N,) class indices
+    (y_il = 1 where they differ). weights : (N,) w_i. c, lam : impostor weight and column penalty.
+
+    The data terms go through the compiled kernel :func:`holigrasp.metric.kernels.margin_loss_grad`
+    (value and ∂/∂Z of the projected points Z = X Lᵀ; ∂/∂L = (∂/∂Z)ᵀ X).
     """
     L = flat_L.reshape(n_components, X.shape[1])
-    Z = X @ L.T
-    value, A = margin_pair_weights(squared_distances(Z), targets, impostor_mask, weights, 1.0, c, loss)
-    grad = pair_weighted_gradient(Z, X, A)
+    value, grad_z = margin_loss_grad(X @ L.T, targets, labels, weights, 1.0, c, loss)
+    grad = grad_z.T @ X
     if lam > 0:
         norms = np.linalg.norm(L, axis=0)
         value += lam * float(norms.sum())
@@ -164,41 +179,54 @@ def column_shrink(L: np.ndarray, threshold: float) -> np.ndarray:
     return L * scale
 
 
-def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: float) -> tuple[np.ndarray, int, bool]:
-    """FISTA with backtracking for ``f(L) + lam Σ‖L_m‖``; ``smooth(flat) -> (f, ∇f)``.
+SUFFICIENT_DECREASE = 1e-4  # SpaRSA's sigma: the share of the quadratic model's decrease a step must achieve
 
-    Stops when the objective changes by less than ``tol`` (relative) between iterations.
-    Returns (flat L, iterations, converged).
+
+def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: float,
+                      memory: int = 5) -> tuple[np.ndarray, int, bool]:  # fmt: skip
+    """Proximal gradient with Barzilai–Borwein steps (SpaRSA) for ``f(L) + lam Σ‖L_m‖``; ``smooth(flat) -> (f, ∇f)``.
+
+    Each iteration takes the step ``prox(L − t ∇f(L), t·lam)`` with t the BB step ``sᵀs / sᵀy``
+    of the last move, accepted when the objective lies below the largest of the last ``memory``
+    values minus ``‖ΔL‖² / 2t`` (a non-monotone line search; Wright, Nowak & Figueiredo 2009),
+    otherwise halved. The accepted point's value and gradient serve the next step, so an
+    iteration costs one evaluation when its first step is accepted (FISTA's backtracking needs
+    two or three). Stops when an accepted step lowers the objective by less than ``tol``
+    (relative). Returns the best point seen (flat), the iterations and whether it converged.
     """
     shape = L0.shape
 
-    def objective(L):
-        return smooth(L.ravel())[0] + lam * np.linalg.norm(L, axis=0).sum()
+    def penalty(L):
+        return lam * np.linalg.norm(L, axis=0).sum()
 
     L = L0.copy()
-    momentum, t_k, step = L.copy(), 1.0, 1.0
-    previous = objective(L)
+    f, g = smooth(L.ravel())
+    g = g.reshape(shape)
+    current = f + penalty(L)
+    history = [current]
+    best, best_value = L, current
+    step = 1.0 / max(np.linalg.norm(g), 1e-12)
     for iteration in range(1, max_iter + 1):
-        f_y, g_y = smooth(momentum.ravel())
-        g_y = g_y.reshape(shape)
-        while True:  # backtracking: the quadratic model must bound f at the new point
-            candidate = column_shrink(momentum - step * g_y, step * lam)
-            diff = candidate - momentum
-            f_candidate = smooth(candidate.ravel())[0]
-            if f_candidate <= f_y + (g_y * diff).sum() + (diff**2).sum() / (2 * step) + 1e-12:
+        reference = max(history[-memory:])
+        while True:
+            candidate = column_shrink(L - step * g, step * lam)
+            f_new, g_new = smooth(candidate.ravel())
+            value = f_new + penalty(candidate)
+            move = candidate - L
+            if value <= reference - SUFFICIENT_DECREASE * (move**2).sum() / (2 * step) or step < 1e-20:
                 break
             step *= 0.5
-        t_next = 0.5 * (1 + np.sqrt(1 + 4 * t_k**2))
-        momentum = candidate + ((t_k - 1) / t_next) * (candidate - L)
-        current = f_candidate + lam * np.linalg.norm(candidate, axis=0).sum()
-        if current > previous:  # restart the momentum when the objective goes up
-            momentum, t_next = candidate.copy(), 1.0
-        L, t_k = candidate, t_next
-        if abs(previous - current) <= tol * max(abs(previous), 1.0):
-            return L.ravel(), iteration, True
-        previous = current
-        step *= 1.2  # let the step grow again after backtracking
-    return L.ravel(), max_iter, False
+        g_new = g_new.reshape(shape)
+        s_dot_y = float((move * (g_new - g)).sum())
+        step = float((move**2).sum()) / s_dot_y if s_dot_y > 1e-30 else step * 2.0
+        decrease = current - value
+        L, g, current = candidate, g_new, value
+        history.append(value)
+        if value < best_value:
+            best, best_value = L, value
+        if 0 <= decrease <= tol * max(abs(value), 1.0):
+            return best.ravel(), iteration, True
+    return best.ravel(), max_iter, False
 
 
 def neighbour_classes(y: np.ndarray, k: int, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -313,20 +341,28 @@ class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
         return rng.standard_normal((d, dim)) / np.sqrt(dim)
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y):
-        """Learn L from (N, D) data X and labels y."""
+    def fit(self, X, y, groups=None):
+        """Learn L from (N, D) data X and labels y.
+
+        ``groups`` (N,), optional: the object each sample belongs to. Target neighbours are
+        then taken from other groups where the class allows (:func:`target_neighbours`): many
+        grasps of one object are near-duplicates in the input space, and targets among them
+        would teach the metric to recognise objects rather than what the label means. The
+        thesis takes the nearest same-class points whatever their object (``groups=None``).
+        """
         X, y = validate_data(self, X, y, ensure_min_samples=2, dtype=np.float64)
+        if groups is not None and len(groups) != len(y):
+            raise ValueError(f"groups has {len(groups)} entries for {len(y)} samples")
         n, dim = X.shape
         d = dim if self.n_components is None else self.n_components
         if d > dim:
             raise ValueError(f"n_components ({d}) cannot be greater than the number of features ({dim})")
         classes, y_idx, counts = neighbour_classes(y, self.k, "RLMCA")
         rng = check_random_state(self.random_state)
-        targets = target_neighbours(X, y_idx, self.k)
-        impostors = y_idx[:, None] != y_idx[None, :]
+        targets = target_neighbours(X, y_idx, self.k, groups)
         weights = (n / counts[y_idx]) if self.balanced else np.ones(n)
         L0 = self._initial(X, d, rng)
-        smooth = (X, targets, impostors, weights, float(self.c), 0.0, d, self.loss)
+        smooth = (X, targets, y_idx, weights, float(self.c), 0.0, d, self.loss)
         if self.lam == 0:
             result = minimize(rlmca_loss_grad, L0.ravel(), args=smooth, jac=True, method="L-BFGS-B",
                               options={"maxiter": self.max_iter, "gtol": self.tol})  # fmt: skip
@@ -338,7 +374,7 @@ class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
             message = "relative objective change above tol"
         self.components_ = L.reshape(d, dim)
         self.loss_ = float(
-            rlmca_loss_grad(L.ravel(), X, targets, impostors, weights, float(self.c), float(self.lam), d, self.loss)[0]
+            rlmca_loss_grad(L.ravel(), X, targets, y_idx, weights, float(self.c), float(self.lam), d, self.loss)[0]
         )
         if not self.converged_:
             warnings.warn(

@@ -102,23 +102,31 @@ def painted_figure(painted: pd.DataFrame, labels: list[str], clouds: Path, captu
     return fig
 
 
+THESIS_REFERENCES = {  # kind -> (neighbour table, importance figures of the thesis and how many labels they show)
+    "affordance": ("0.10", "figs 0.25–0.27 show six affordances"),
+    "task": ("0.12", "figs 0.35–0.38 show four tasks"),
+}
+
+
 def add_similarity_section(report: Report, kind: str, directory: Path, metrics_path: Path, thesis: dict,
                            clouds: Path, captures_path: Path) -> None:  # fmt: skip
-    """The section for one label kind (``affordance``), from the ``similarity`` stage's outputs in ``directory``."""
+    """The section for one label kind (``affordance`` or ``task``), from the ``similarity`` stage's outputs."""
+    table, figures = THESIS_REFERENCES[kind]
     importance = pd.read_parquet(directory / f"{kind}_importance.parquet")
     kl = pd.read_parquet(directory / f"{kind}_kl.parquet")
     neighbours = pd.read_parquet(directory / f"{kind}_neighbours.parquet")
     painted = pd.read_parquet(directory / f"{kind}_painted.parquet")
     metrics = json.loads(metrics_path.read_text())
     labels = neighbours.label.tolist()
-    n = metrics["table_0_10"]["neighbours"]
+    overlap = metrics["table_" + table.replace(".", "_")]
+    n = overlap["neighbours"]
     title = kind.capitalize()
     report.heading(f"What grounds each {kind}")
     report.text(
         f"From the learned L of every random split: the column magnitudes averaged over the splits and normalised "
         f"(thesis §4.f.3). Left bars: each feature group's share of the total magnitude; right bars: the KL divergence "
         f"of the group's normalised magnitudes to a uniform distribution (0 = spread evenly over the group's columns, "
-        f"ln n = all on one). Thesis figs 0.25–0.27 show six affordances; here all {len(labels)}."
+        f"ln n = all on one). Thesis {figures}; here all {len(labels)}."
     )
     for i, chunk in enumerate(_chunks(labels, PER_FIGURE)):
         report.figure(importance_figure(importance, chunk), f"{kind}_importance_{i}",
@@ -133,8 +141,7 @@ def add_similarity_section(report: Report, kind: str, directory: Path, metrics_p
     for i, chunk in enumerate(_chunks(labels, PER_FIGURE)):
         report.figure(painted_figure(painted, chunk, clouds, captures_path), f"{kind}_painted_{i}",
                       f"Eq. 44 painting: {', '.join(chunk)}.")  # fmt: skip
-    overlap = metrics["table_0_10"]
-    report.heading(f"{title} association: the KL map and Table 0.10", 3)
+    report.heading(f"{title} association: the KL map and Table {table}", 3)
     report.text(
         f"Per {kind}, a Gaussian over its magnitude vectors (one per split), the covariance shrunk "
         f"({metrics['covariance'].replace('_', '-')}, mean shrinkage {metrics['mean_shrinkage']:.2f}: there are far "
@@ -145,5 +152,5 @@ def add_similarity_section(report: Report, kind: str, directory: Path, metrics_p
         f"from the thesis's, so agreement is not expected to be close. {hub_sentence(neighbours, metrics, n)}"
     )
     report.figure(kl_heatmap(kl, labels), f"{kind}_kl", f"KL(p ‖ q) between the {kind} magnitude Gaussians.")
-    report.table([title, *[f"{i}." for i in range(1, n + 1)], "thesis Table 0.10", "overlap"],
+    report.table([title, *[f"{i}." for i in range(1, n + 1)], f"thesis Table {table}", "overlap"],
                  neighbour_table(neighbours, thesis, n))  # fmt: skip

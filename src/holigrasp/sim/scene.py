@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 from PIL import Image
+from scipy.spatial.transform import Rotation
 
 from holigrasp.camera import Intrinsics, linearise_depth, opengl_projection_matrix, opengl_view_matrix
 from holigrasp.catalogue.catalogue import Instance
@@ -96,6 +97,24 @@ def principal_axis_uv(mesh: trimesh.Trimesh) -> np.ndarray:
     return np.stack([u, v], axis=1)
 
 
+def collision_hull(meshes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """The object's collision shape: the convex hull of all its parts (object frame, metres).
+
+    Its centre of mass is the base's inertial frame, so pybullet's base position is that point,
+    not the object-frame origin (:func:`object_origin`).
+    """
+    return trimesh.Trimesh(vertices=np.vstack([m.vertices for m in meshes])).convex_hull
+
+
+def object_origin(meshes: list[trimesh.Trimesh], position: np.ndarray, orientation: np.ndarray) -> np.ndarray:
+    """(4, 4) pose of the object frame in the world from pybullet's base pose (inertial frame, xyzw)."""
+    rot = Rotation.from_quat(orientation).as_matrix()
+    pose = np.eye(4)
+    pose[:3, :3] = rot
+    pose[:3, 3] = np.asarray(position, float) - rot @ collision_hull(meshes).center_mass
+    return pose
+
+
 class Scene:
     """A headless pybullet world for one capture; use as a context manager."""
 
@@ -164,7 +183,7 @@ class Scene:
         meshes = list(instance.meshes().values())
         rot = np.array(self.client.getMatrixFromQuaternion(orientation.tolist())).reshape(3, 3)
         all_vertices = np.vstack([m.vertices for m in meshes])
-        hull = trimesh.Trimesh(vertices=all_vertices).convex_hull
+        hull = collision_hull(meshes)
         lowest = float((all_vertices @ rot.T)[:, 2].min())
         visuals = [self._visual(m) for m in meshes]
         collision = self.client.createCollisionShape(p.GEOM_MESH, vertices=hull.vertices.tolist())
@@ -203,7 +222,7 @@ class Scene:
             self.client.stepSimulation()
 
     def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """World position (3,) and xyzw orientation (4,) of the object's base frame."""
+        """World position (3,) and xyzw orientation (4,) of the base's inertial frame (see :func:`object_origin`)."""
         pos, orn = self.client.getBasePositionAndOrientation(self.object_id)
         return np.array(pos), np.array(orn)
 

@@ -1,0 +1,113 @@
+"""The grasp feature vector of thesis §5.g.1 (about 384 dimensions; 401 with the default params).
+
+Three parts, in column order:
+
+1. **Global object features**, copied from the capture's row of ``objects.parquet``: volume,
+   shape, dimensions, elongation, material, brightness (the intensity histogram), the FPFH bags
+   of words at every radius and the HoG bag of words (the thesis's list in §5.g.1).
+2. **Local ("O-") features**: the same families computed only over the points in the grasp box
+   by :func:`holigrasp.features.stack.point_set_groups` (one code path for the object and for
+   a box): O-volume, O-shape, O-dimensions, O-elongation, O-brightness, O-colour quantisation
+   histogram and statistics, O-FPFH at every radius, O-HoG over the box's image region.
+   Group and column names carry the prefix ``o_``.
+3. **Grasp measures** (§4.b.1):
+
+   ================  ====  ==========================================================
+   axis_position        3  the box centre's relative position on the object's three
+                           principal axes (0 = one end of the cloud, 1 = the other;
+                           axes and signs as :func:`holigrasp.grasping.objects.principal_axes`)
+   grasped_volume       2  volume of the hull of the box's points (m³) and its share of
+                           the object's hull volume
+   free_volume          1  the object's volume left outside the grasp, relative: 1 − share
+   surface_angle       21  normalised histogram of the angle between the palm normal
+                           (−approach) and the surface normals of the box's points, 0–180°
+                           in 21 bins: 0° = the palm faces the surface
+   angle_with_up        1  angle (deg) between −approach and the support's up: 0° = a grasp
+                           from above, 90° = from the side
+   ================  ====  ==========================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from holigrasp.features.image_region import normalised_histogram
+from holigrasp.features.shape import convex_hull_volume
+from holigrasp.features.stack import Cloud, point_set_group_names, point_set_groups
+from holigrasp.grasping.grasps import Grasps
+from holigrasp.grasping.objects import principal_axes, relative_positions
+from holigrasp.params import FeatureParams
+
+GLOBAL_GROUPS = ("volume", "shape", "dimensions", "elongation", "material", "intensity")  # + fpfh_*, hog
+ANGLE_BINS = 21
+LOCAL_PREFIX = "o_"
+MEASURE_GROUPS: dict[str, list[str]] = {
+    "axis_position": ["axis_position_1", "axis_position_2", "axis_position_3"],
+    "grasped_volume": ["grasped_volume_m3", "grasped_volume_share"],
+    "free_volume": ["free_volume_share"],
+    "surface_angle": [f"surface_angle_{i:02d}" for i in range(ANGLE_BINS)],
+    "angle_with_up": ["angle_with_up_deg"],
+}
+
+
+def grasp_feature_groups(object_groups: dict[str, list[str]], params: FeatureParams) -> dict[str, list[str]]:
+    """Ordered group → columns of the grasp vector, given the object vector's group map."""
+    global_names = [*GLOBAL_GROUPS, *(g for g in object_groups if g.startswith("fpfh_")), "hog"]
+    groups = {g: list(object_groups[g]) for g in global_names}
+    for name in point_set_group_names(params):
+        groups[LOCAL_PREFIX + name] = [LOCAL_PREFIX + c for c in object_groups[name]]
+    groups.update(MEASURE_GROUPS)
+    return groups
+
+
+def grasp_measures(cloud: Cloud, inside: np.ndarray, grasp: Grasps, axes: np.ndarray,
+                   object_volume: float) -> dict[str, np.ndarray]:  # fmt: skip
+    """The §4.b.1 measures of one grasp (``grasp`` holds one row) on a cloud; ``inside`` (N,) its box mask.
+
+    ``axes`` (3, 3) are the object's principal axes (rows), ``object_volume`` its hull volume (m³).
+    """
+    approach = grasp.approach[0]
+    grasped = convex_hull_volume(cloud.points[inside])
+    share = grasped / object_volume if object_volume > 0 else 0.0
+    cosines = np.clip(-(cloud.normals[inside] @ approach), -1.0, 1.0)
+    angles = np.degrees(np.arccos(cosines))
+    bins = np.minimum((angles / 180.0 * ANGLE_BINS).astype(np.int64), ANGLE_BINS - 1)
+    return {
+        "axis_position": relative_positions(cloud.points, axes, grasp.centre)[0],
+        "grasped_volume": np.array([grasped, share]),
+        "free_volume": np.array([1.0 - share]),
+        "surface_angle": normalised_histogram(bins, ANGLE_BINS),
+        "angle_with_up": np.array([np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))]),
+    }
+
+
+def grasp_vectors(
+    cloud: Cloud,
+    words: dict[str, np.ndarray],
+    rgb: np.ndarray,
+    object_features: dict[str, np.ndarray],
+    grasps: Grasps,
+    masks: list[np.ndarray],
+    params: FeatureParams,
+    hog_codebook: np.ndarray,
+    rngs: list[np.random.Generator],
+) -> list[dict[str, np.ndarray]]:
+    """The grasp vector (group → values) of each grasp on one capture.
+
+    ``object_features`` maps the object vector's groups to the capture's values; ``masks`` are
+    the grasps' box masks over the cloud; ``rngs`` one generator per grasp (RANSAC on the box).
+    """
+    axes = principal_axes(cloud.points)
+    object_volume = float(object_features["volume"][0])
+    global_part = {
+        g: v for g, v in object_features.items() if g in GLOBAL_GROUPS or g.startswith("fpfh_") or g == "hog"
+    }
+    out = []
+    for g, (inside, rng) in enumerate(zip(masks, rngs, strict=True)):
+        box_cloud = Cloud(cloud.points[inside], cloud.normals[inside], cloud.pixels[inside])
+        local = point_set_groups(box_cloud, {k: w[inside] for k, w in words.items()}, rgb, params, hog_codebook, rng)
+        vector = dict(global_part)
+        vector.update({LOCAL_PREFIX + k: v for k, v in local.items()})
+        vector.update(grasp_measures(cloud, inside, grasps.take(slice(g, g + 1)), axes, object_volume))
+        out.append(vector)
+    return out
