@@ -10,7 +10,10 @@ stages:
       - stages/render.py
       - stages/_common.py
       - src/holigrasp/catalogue
-      - src/holigrasp/sim
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/sim/capture.py
+      - src/holigrasp/sim/sensor.py
+      - src/holigrasp/sim/dataset.py
       - src/holigrasp/io
       - src/holigrasp/camera.py
       - src/holigrasp/params.py
@@ -66,7 +69,7 @@ stages:
       - stages/_common.py
       - src/holigrasp/features
       - src/holigrasp/perception/clouds.py
-      - src/holigrasp/sim
+      - src/holigrasp/sim/scene.py
       - src/holigrasp/catalogue
       - src/holigrasp/io
       - src/holigrasp/camera.py
@@ -128,6 +131,7 @@ stages:
       - src/holigrasp/grasping
       - src/holigrasp/catalogue
       - src/holigrasp/sim/scene.py
+      - src/holigrasp/sim/gripper.py
       - src/holigrasp/perception/clouds.py
       - src/holigrasp/io
       - src/holigrasp/affordances.py
@@ -143,6 +147,8 @@ stages:
       - data/external
     params:
       - demonstrate
+      - grasp_planning.synthesis
+      - grasp_planning.sim.pregrasp_m
     outs:
       - data/raw/demos.parquet
     metrics:
@@ -160,9 +166,12 @@ stages:
       - stages/grasp_features.py
       - stages/_common.py
       - src/holigrasp/features
-      - src/holigrasp/grasping/grasps.py
-      - src/holigrasp/grasping/objects.py
-      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping
+      - src/holigrasp/catalogue
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/sim/gripper.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/affordances.py
       - src/holigrasp/perception/clouds.py
       - src/holigrasp/io
       - src/holigrasp/params.py
@@ -210,6 +219,55 @@ stages:
       - data/models/tasks/transforms.npz
     metrics:
       - data/metrics/tasks.json:
+          cache: false
+
+  grasp_planning:
+    cmd: >-
+      python stages/grasp_planning.py --params params.yaml --captures data/raw/captures.parquet
+      --objects data/raw/objects.parquet --clouds data/interim/clouds --object-features data/features/objects.parquet
+      --point-words data/features/point_words.parquet --codebooks data/models/features/codebooks.npz
+      --grasp-features data/features/grasps.parquet --demos data/raw/demos.parquet
+      --transforms data/models/tasks/transforms.npz --planned data/grasps/planned.parquet
+      --mcap-dir data/grasps/planned --models data/models/grasping --lift-frames data/grasps/lift_frames.mcap
+      --metrics data/metrics/grasp_planning.json --no-progress
+    deps:
+      - stages/grasp_planning.py
+      - stages/_common.py
+      - src/holigrasp/grasping
+      - src/holigrasp/features
+      - src/holigrasp/evaluation
+      - src/holigrasp/sim
+      - src/holigrasp/catalogue
+      - src/holigrasp/perception/clouds.py
+      - src/holigrasp/io
+      - src/holigrasp/camera.py
+      - src/holigrasp/affordances.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/captures.parquet
+      - data/raw/captures
+      - data/raw/objects.parquet
+      - data/interim/clouds
+      - data/features/objects.parquet
+      - data/features/point_words.parquet
+      - data/models/features
+      - data/features/grasps.parquet
+      - data/raw/demos.parquet
+      - data/models/tasks/transforms.npz
+    params:
+      - grasp_planning
+      - tasks
+      - features
+      - grasp_features
+      - demonstrate
+    outs:
+      - data/grasps/planned.parquet
+      - data/grasps/planned
+      - data/grasps/lift_frames.mcap
+      - data/models/grasping
+    metrics:
+      - data/metrics/grasp_planning.json:
           cache: false
 
   uci_metric:
@@ -339,6 +397,8 @@ stages:
       --similarity data/similarity --similarity-metrics data/metrics/similarity.json
       --demos data/raw/demos.parquet --demonstrate-metrics data/metrics/demonstrate.json
       --task-results data/tasks/results.parquet --task-similarity-metrics data/metrics/task_similarity.json
+      --planned data/grasps/planned.parquet --planned-mcap data/grasps/planned --lift-frames data/grasps/lift_frames.mcap
+      --planning-metrics data/metrics/grasp_planning.json
       --clustering-results data/uci_clustering/results.parquet --clustering-latent data/uci_clustering/latent.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
@@ -381,6 +441,10 @@ stages:
       - data/similarity/task_importance.parquet
       - data/similarity/task_painted.parquet
       - data/metrics/task_similarity.json
+      - data/grasps/planned.parquet
+      - data/grasps/planned
+      - data/grasps/lift_frames.mcap
+      - data/metrics/grasp_planning.json
     params:
       - report
       - demonstrate

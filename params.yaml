@@ -124,8 +124,8 @@ demonstrate:
   file: data/external/demos.parquet  # source: file -- Parquet or CSV (schema in data/external/README.md)
   strict: true              # source: file -- false: an invalid row is skipped and its reason recorded
   counts: full              # full = every grasp labelled for every task; thesis = Table 0.11's (pos, neg) per task
-  grasps_per_task: 2        # grasps placed for each task an object offers, per capture
-  random_per_capture: 1     # casual grasps at random visible points, per capture
+  grasps_per_task: 1        # grasps placed for each task an object offers, per capture
+  proposed_per_capture: 3   # grasps the robot proposes (grasp_planning.synthesis) annotated per capture
   attempts: 20              # tries per grasp before it is given up
   surface_samples: 4000     # points sampled on the true surface (placement, opening)
   depth_m: {low: 0.03, high: 0.05}    # box depth along the approach (finger reach)
@@ -133,6 +133,7 @@ demonstrate:
   width_margin_m: 0.004     # opening beyond the surface on each side
   max_width_m: 0.08         # the gripper's opening (Franka Panda: 8 cm); wider placements are given up
   table_clearance_m: 0.003  # the box stays this far above the table
+  pregrasp_m: 0.10          # the demonstrator knows the gripper: placements it cannot reach from 10 cm back are given up
   max_approach_z: 0.3       # the hand never comes from below: approach z at most this
   position_noise_m: 0.004   # a person's imprecision: centre jitter (per axis)
   approach_noise_deg: 8.0   # and approach jitter
@@ -153,8 +154,8 @@ demonstrate:
 grasp_features:
   seed: 31                  # RANSAC subsamples of the grasp boxes
   workers: 2                # processes over captures; the output does not depend on it
-  ransac_iterations: 100    # per primitive on a box's points (the object: features.ransac_iterations)
-  ransac_max_points: 600    # a box's points are subsampled (seeded) to at most this many
+  ransac_iterations: 50     # per primitive on a box's points (the object: features.ransac_iterations, 300)
+  ransac_max_points: 300    # a box's points are subsampled (seeded) to at most this many (planning runs 500 boxes a query)
 tasks:
   seed: 37                  # splits and RLMCA's random initialisations
   workers: 2                # processes over (task, split); the output does not depend on it
@@ -171,6 +172,45 @@ tasks:
   tol: 1.0e-4               # relative objective change that stops the proximal gradient
   pca_grid: [0, 2, 5, 10, 20]  # PCA dimensions tried for the kNN and SVM baselines (0 = no PCA)
   svm_c: 1.0
+grasp_planning:
+  seed: 41                  # synthesis planes, box sizes, the random baseline
+  workers: 2                # processes over captures; the output does not depend on it
+  tasks: null               # the tasks planned for (null = all seven of thesis Table 0.11)
+  split: 0                  # the tasks stage's held-out-instance split: its test objects are planned for
+  captures_per_object: 2    # views of each held-out object planned on
+  top: 5                    # ranked grasps of ours executed per object and task (top-1 and top-5 figures)
+  mcap_top: 50              # compatible grasps per task, ranked, written beside each capture (PoseArray)
+  synthesis:                # thesis 5.g.3 (holigrasp.grasping.synthesis)
+    grasps: 500             # M grasps per object
+    slice_m: 0.003          # the slice: points this close to the plane
+    width_margin_m: 0.005   # opening beyond the slice on each side
+    max_width_m: 0.08       # the Panda hand's opening
+    depth_m: {low: 0.03, high: 0.05}    # as the demonstrations' boxes
+    height_m: {low: 0.015, high: 0.035}
+    max_approach_z: 0.3     # never from below
+    min_box_points: 20      # as demonstrate.rules.min_box_points
+    max_rounds: 4           # up to 4 x M planes are tried
+    slice_points: 1500      # planes and slices on a subsample of this many points
+    table_clearance_m: 0.003  # boxes are raised this far above the table, as the demonstrator's
+  sim:                      # grasp execution (holigrasp.sim.lift), VGN's lift test
+    rate_hz: 240            # explicit steps: within ~10 % of the Coulomb limit (tests/test_lift.py)
+    solver_iterations: 150
+    settle_s: 0.2           # the rebuilt object settles before the hand comes
+    pregrasp_m: 0.10        # approach from 10 cm back along the approach
+    lift_m: 0.10            # lift 10 cm
+    hold_s: 1.0             # hold 1 s after the lift (and after a task motion)
+    success_rise_m: 0.08    # the object must have risen this much, both fingers touching it
+    min_width_m: 0.002      # fingers closer than this: they closed on nothing
+    pour_deg: 90.0          # Pouring: turn about the closing axis after the lift
+    object_mass_kg: 0.2     # as the captures' objects
+    table_friction: 0.8
+    pieces: 8               # convex pieces of a non-convex part (handles, hooks, cups)
+    grip_force_n: 20.0      # per finger (Panda: 70 N continuous for the hand)
+    finger_friction: 1.0    # pads; combined with the object's 0.8 by pybullet (product)
+    hand_mass_kg: 0.7
+    finger_mass_kg: 0.05
+    speed_m_s: 0.1          # hand speed on approach and lift
+    constraint_force_n: 300.0  # how hard the floating hand is held to its path
 uci:
   seed: 17                  # splits, the class kept in the one-vs-rest check, initial transforms
   workers: 2                # processes over (dataset, split); the output does not depend on it

@@ -15,12 +15,13 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import bench_features  # noqa: E402
 import bench_gplvm  # noqa: E402
+import bench_grasping  # noqa: E402
 import bench_metric  # noqa: E402
 import bench_uci  # noqa: E402
 
 import bench_render  # noqa: E402
 
-BENCHMARKS = [bench_render, bench_features, bench_metric, bench_uci, bench_gplvm]
+BENCHMARKS = [bench_render, bench_features, bench_metric, bench_uci, bench_gplvm, bench_grasping]
 
 
 def _fmt(value: object) -> str:

@@ -30,6 +30,7 @@ from holigrasp.grasping.demos import (
 )
 from holigrasp.grasping.grasps import box_masks
 from holigrasp.grasping.objects import observe
+from holigrasp.grasping.synthesis import SynthesisSettings, settings_from
 from holigrasp.grasping.tasks import TASKS, THESIS_COUNTS, task_column
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.capture_index import read_capture
@@ -44,12 +45,12 @@ log = logging.getLogger(__name__)
 
 def demonstrate_capture(job: tuple[dict, dict, str, str, DemonstrateParams]) -> list[dict]:
     """The simulated demonstrator's rows for one capture."""
-    capture, object_row, captures_path, clouds_dir, params = job
+    capture, object_row, captures_path, clouds_dir, params, synthesis = job
     cloud, camera_in_support = read_cloud(Path(clouds_dir), capture["capture_id"])
     frame = read_capture(captures_path, capture)
     rng = rng_for(params.seed, "demonstrate", capture["capture_id"])
     obj = observe(capture, object_row, cloud, camera_in_support, frame.part_ids, params.surface_samples, rng)
-    grasps, intents, labels, flipped = demonstrate(obj, params, rng)
+    grasps, intents, labels, flipped = demonstrate(obj, params, synthesis, rng)
     columns = pose_columns(grasps)
     counts = [int(m.sum()) for m in box_masks(obj.points, grasps)]
     rows = []
@@ -64,12 +65,13 @@ def demonstrate_capture(job: tuple[dict, dict, str, str, DemonstrateParams]) -> 
     return rows
 
 
-def simulated(captures: pd.DataFrame, objects: pd.DataFrame, args, params: DemonstrateParams) -> list[dict]:
+def simulated(captures: pd.DataFrame, objects: pd.DataFrame, args, params: DemonstrateParams,
+              synthesis: SynthesisSettings) -> list[dict]:  # fmt: skip
     not_sim = captures[captures.source != "sim"].capture_id.tolist()
     if not_sim:
         raise StageError(f"captures {not_sim[:3]} are recordings: the simulated demonstrator needs simulated captures "
                          "(set demonstrate.source: file to read recorded grasps)")  # fmt: skip
-    jobs = [(row, objects.loc[row["object_id"]].to_dict(), str(args.captures), str(args.clouds), params)
+    jobs = [(row, objects.loc[row["object_id"]].to_dict(), str(args.captures), str(args.clouds), params, synthesis)
             for row in captures.to_dict("records")]  # fmt: skip
     per_capture = parallel_map(demonstrate_capture, jobs, params.workers, "demonstrations", not args.no_progress)
     return [row for rows in per_capture for row in rows]
@@ -145,7 +147,8 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).demonstrate
+    all_params = load_params(args.params)
+    params = all_params.demonstrate
     ok = set(pd.read_parquet(args.quality).query("status == 'ok'").capture_id)
     captures = pd.read_parquet(args.captures)
     captures = captures[captures.capture_id.isin(ok)]
@@ -154,7 +157,7 @@ def main() -> None:
     objects = pd.read_parquet(args.objects).set_index("object_id", drop=False)
     problems: list[tuple[int, str]] = []
     if params.source == "sim":
-        rows = simulated(captures, objects, args, params)
+        rows = simulated(captures, objects, args, params, settings_from(all_params.grasp_planning))
     else:
         rows, problems = recorded(captures, args, params)
     if not rows:

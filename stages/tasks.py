@@ -20,7 +20,7 @@ from _common import StageError, run_stage, write_json
 from _protocol import run_protocol
 from holigrasp.evaluation.protocol import settings_from, split_jobs, summary
 from holigrasp.features.stack import read_feature_groups
-from holigrasp.grasping.tasks import TASKS, task_column
+from holigrasp.grasping.tasks import TASKS, task_problem
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.schemas import TASK_RESULTS
 from holigrasp.io.tables import write_table
@@ -28,7 +28,6 @@ from holigrasp.params import load_params
 
 log = logging.getLogger(__name__)
 METHODS = ("rlmca", "knn", "svm", "random")
-GROUP_COLUMN = {"random": "object_id", "instance": "object_id", "category": "category"}
 
 
 def per_task(results: pd.DataFrame) -> dict:
@@ -58,19 +57,16 @@ def main() -> None:
     missing = sorted(set(demos.index) - set(features.grasp_id))
     if missing:
         raise StageError(f"{args.features}: no features for grasps {missing[:5]} of {args.demos}")
-    labels = demos.loc[features.grasp_id]
     jobs = []
     for task in TASKS:
-        labelled = labels[task_column(task)].notna().to_numpy()
+        X, y, objects, categories, labelled = task_problem(features, demos, task, columns)
         if not labelled.any():
             raise StageError(f"{args.demos}: no grasp is labelled for task {task}")
-        X = features.loc[labelled, columns].to_numpy(dtype=np.float64)
-        y = labels.loc[labelled, task_column(task)].astype(bool).to_numpy().astype(int)
-        groups = {mode: features.loc[labelled, GROUP_COLUMN[mode]].to_numpy() for mode in params.modes}
-        objects = features.loc[labelled, "object_id"].to_numpy()
+        groups = {"random": objects, "instance": objects, "category": categories}
         try:
-            jobs += split_jobs("tasks", task, X, y, groups, params.splits, params.test_size, params.seed,
-                               settings_from(params), METHODS, target_groups=objects)  # fmt: skip
+            jobs += split_jobs("tasks", task, X, y, {m: groups[m] for m in params.modes}, params.splits,
+                               params.test_size, params.seed, settings_from(params), METHODS,
+                               target_groups=objects)  # fmt: skip
         except ValueError as exc:
             raise StageError(f"task {task!r} splits: {exc}") from exc
     rows, transforms = run_protocol(jobs, params.workers, "task", not args.no_progress)

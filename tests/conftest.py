@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from holigrasp.catalogue.catalogue import DEFAULT_CATALOGUE, load_catalogue
@@ -116,4 +117,40 @@ def grasp_featurised(rendered, segmented, featurised, demonstrated, tmp_path_fac
     run_stage(
         "grasp_features.py", *grasp_features_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated, out)
     )
+    return out
+
+
+def planning_args(params_path: Path, raw: Path, interim: Path, features: Path, demos: Path, grasp_features: Path,
+                  transforms: Path, out: Path) -> list[str | Path]:  # fmt: skip
+    return [
+        "--params", params_path, "--captures", raw / "captures.parquet", "--objects", raw / "objects.parquet",
+        "--clouds", interim / "clouds", "--object-features", features / "objects.parquet",
+        "--point-words", features / "point_words.parquet", "--codebooks", features / "models" / "codebooks.npz",
+        "--grasp-features", grasp_features / "grasps.parquet", "--demos", demos / "demos.parquet",
+        "--transforms", transforms, "--planned", out / "planned.parquet", "--mcap-dir", out / "planned",
+        "--models", out / "models", "--lift-frames", out / "lift_frames.mcap", "--metrics", out / "grasp_planning.json",
+        "--no-progress",
+    ]  # fmt: skip
+
+
+def random_task_transforms(grasp_features: Path, path: Path, drop: str | None = None) -> Path:
+    """A random L per task and held-out-instance split of the tiny profile, keyed as the tasks stage keys them."""
+    from holigrasp.features.stack import read_feature_groups
+    from holigrasp.grasping.tasks import TASKS
+
+    columns = [c for cols in read_feature_groups(grasp_features / "grasps.parquet").values() for c in cols]
+    rng = np.random.default_rng(0)
+    arrays = {f"{t}/instance/{s:02d}": rng.normal(size=(3, len(columns))) for t in TASKS for s in range(2)}
+    arrays.pop(drop, None)
+    np.savez(path, columns=np.array(columns), **arrays)
+    return path
+
+
+@pytest.fixture(scope="session")
+def grasp_planned(rendered, segmented, featurised, demonstrated, grasp_featurised, tmp_path_factory) -> Path:
+    """The ``grasp_planning`` stage on the tiny dataset with random task transforms."""
+    out = tmp_path_factory.mktemp("planning")
+    transforms = random_task_transforms(grasp_featurised, out / "transforms.npz")
+    run_stage("grasp_planning.py", *planning_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated,
+                                                  grasp_featurised, transforms, out))  # fmt: skip
     return out

@@ -110,3 +110,20 @@ def test_a_missing_task_column_names_it(demonstrated, rendered, segmented, tmp_p
     result = run_stage("demonstrate.py", *args(recorded_params(tmp_path, path, True), rendered, segmented, tmp_path),
                        check=False)  # fmt: skip
     assert result.returncode == 2 and "missing column(s) task_squeeze" in result.stderr
+
+
+def test_the_thesis_counts_keep_at_most_table_0_11_per_task(demonstrated, rendered, segmented, tmp_path):
+    from holigrasp.grasping.tasks import THESIS_COUNTS
+
+    params = tmp_path / "params.yaml"
+    params.write_text(TEST_PARAMS.read_text().replace("  counts: full ", "  counts: thesis "))
+    run_stage("demonstrate.py", *args(params, rendered, segmented, tmp_path))
+    demos = pd.read_parquet(tmp_path / "demos.parquet")
+    full = pd.read_parquet(demonstrated / "demos.parquet")
+    assert demos.grasp_id.tolist() == full.grasp_id.tolist()  # the same grasps, fewer labels
+    for task, (positives, negatives) in THESIS_COUNTS.items():
+        labels = demos[task_column(task)].dropna().astype(bool)
+        available = full[task_column(task)].astype(bool)
+        assert labels.sum() == min(positives, available.sum()) and (~labels).sum() == min(negatives, (~available).sum())
+        kept = demos[task_column(task)].notna()
+        assert (demos.loc[kept, task_column(task)] == full.loc[kept, task_column(task)]).all()

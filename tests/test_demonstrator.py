@@ -17,6 +17,7 @@ from holigrasp.camera import transform_points
 from holigrasp.catalogue.shapes import build_parts
 from holigrasp.grasping.demonstrator import applicable_tasks, demonstrate
 from holigrasp.grasping.objects import object_pose_in_support, observe
+from holigrasp.grasping.synthesis import settings_from
 from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.seeding import rng_for
@@ -65,7 +66,9 @@ def test_handle_grasps_on_a_mug_hold_the_handle(scenes, params):
     row, obj_row, cloud, _, part_ids = scenes["mug"]
     handle_id = next(p["part_id"] for p in obj_row["parts"] if p["name"] == "handle")
     ids = part_ids[cloud["pixels"][:, 1], cloud["pixels"][:, 0]]
-    grasps, intents, labels, flipped = demonstrate(obj, params.demonstrate, rng_for(1, "test", "mug"))
+    grasps, intents, labels, flipped = demonstrate(
+        obj, params.demonstrate, settings_from(params.grasp_planning), rng_for(1, "test", "mug")
+    )
     handle = [g for g, intent in enumerate(intents) if intent == "HandleGrasp"]
     assert handle, "no handle grasp was placed on the mug"
     for g in handle:
@@ -79,7 +82,9 @@ def test_hand_over_grasps_leave_the_configured_share_free(scenes, params):
     rules = params.demonstrate.rules
     for category in ("mug", "water_bottle", "knife"):
         obj = observed(scenes, category, params)
-        grasps, _, labels, flipped = demonstrate(obj, params.demonstrate, rng_for(2, "test", category))
+        grasps, _, labels, flipped = demonstrate(
+            obj, params.demonstrate, settings_from(params.grasp_planning), rng_for(2, "test", category)
+        )
         truth = labels["HandOver"] ^ flipped["HandOver"]
         for g in np.nonzero(truth)[0]:
             assert 1.0 - in_box(obj.points, grasps, g).mean() >= rules.handover_free
@@ -93,7 +98,9 @@ def test_tool_grasps_sit_in_the_far_half_of_the_knife_handle(scenes, params):
     pose = object_pose_in_support(row, camera, list(meshes.values()))
     handle = meshes["handle"].bounds
     middle = 0.5 * (handle[0, 0] + handle[1, 0])
-    grasps, intents, labels, flipped = demonstrate(obj, params.demonstrate, rng_for(3, "test", "knife"))
+    grasps, intents, labels, flipped = demonstrate(
+        obj, params.demonstrate, settings_from(params.grasp_planning), rng_for(3, "test", "knife")
+    )
     tool = np.nonzero(labels["Tool"] ^ flipped["Tool"])[0]
     assert len(tool)
     centres = transform_points(np.linalg.inv(pose), grasps.centre[tool])
@@ -106,14 +113,16 @@ def test_tasks_offered_follow_the_catalogue(scenes, params):
     ball = applicable_tasks(observed(scenes, "ball", params), min_points)
     assert "HandleGrasp" not in ball and "Tool" not in ball and "Squeeze" in ball
     obj = observed(scenes, "ball", params)
-    _, _, labels, flipped = demonstrate(obj, params.demonstrate, rng_for(4, "test", "ball"))
+    _, _, labels, flipped = demonstrate(
+        obj, params.demonstrate, settings_from(params.grasp_planning), rng_for(4, "test", "ball")
+    )
     assert not (labels["HandleGrasp"] ^ flipped["HandleGrasp"]).any()  # a ball has no handle
 
 
 def test_the_demonstrator_is_deterministic_given_its_generator(scenes, params):
     obj = observed(scenes, "water_bottle", params)
-    first = demonstrate(obj, params.demonstrate, rng_for(5, "test"))
-    second = demonstrate(obj, params.demonstrate, rng_for(5, "test"))
+    first = demonstrate(obj, params.demonstrate, settings_from(params.grasp_planning), rng_for(5, "test"))
+    second = demonstrate(obj, params.demonstrate, settings_from(params.grasp_planning), rng_for(5, "test"))
     np.testing.assert_array_equal(first[0].centre, second[0].centre)
     assert first[1] == second[1]
     assert all((first[2][t] == second[2][t]).all() for t in first[2])

@@ -88,3 +88,26 @@ def test_grasps_on_unknown_captures_are_refused(rendered, segmented, featurised,
                                                                  tmp_path / "in", tmp_path), check=False)  # fmt: skip
     assert result.returncode == 2 and "grasps on captures without object features: ['nowhere_v00']" in result.stderr
     assert not (tmp_path / "grasps.parquet").exists()
+
+
+def test_a_new_cloud_is_observed_as_the_features_stage_describes_it(rendered, segmented, featurised):
+    """The planner's entry point for a cloud the pipeline never saw reproduces the stage's object row and words."""
+    from holigrasp.grasping.planner import observe_cloud
+
+    params = _params()
+    objects = pd.read_parquet(featurised / "objects.parquet").set_index("capture_id")
+    groups = read_feature_groups(featurised / "objects.parquet")
+    words = pd.read_parquet(featurised / "point_words.parquet")
+    captures = pd.read_parquet(rendered / "captures.parquet").set_index("capture_id", drop=False)
+    capture_id = objects.index[0]
+    arrays, camera = read_cloud(segmented / "clouds", capture_id)
+    cloud = Cloud(arrays["points"], arrays["normals"], arrays["pixels"])
+    rgb = read_capture(rendered / "captures.parquet", captures.loc[capture_id]).rgb
+    seen = observe_cloud(
+        cloud, rgb, camera[:3, 3], params, featurised / "models", rng_for(params.seed, "features", capture_id)
+    )
+    for group, cols in groups.items():
+        np.testing.assert_allclose(seen.object_features[group], objects.loc[capture_id, cols].to_numpy(dtype=float),
+                                   rtol=1e-12, err_msg=group)  # fmt: skip
+    own = words[words.capture_id == capture_id].sort_values("point")
+    np.testing.assert_array_equal(seen.words["fpfh_3cm"], own.fpfh_3cm.to_numpy())

@@ -21,7 +21,7 @@ def random_grasps(rng, n):
 @pytest.mark.parametrize("seed", range(5))
 def test_box_masks_agree_with_the_hull_of_the_corners(seed):
     rng = np.random.default_rng(seed)
-    grasps = random_grasps(rng, 6)
+    grasps = random_grasps(rng, 6 if seed % 2 else 40)  # the direct test and the KD-tree path
     points = rng.uniform(-0.1, 0.1, (4000, 3))
     for mask, corners in zip(box_masks(points, grasps, chunk=4), grasps.corners(), strict=True):
         inside = Delaunay(corners).find_simplex(points) >= 0

@@ -102,7 +102,8 @@ def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
     assert rows[-1][1] == "**95.0 ± 1.0**"  # Diag-LMNN has the best made-up mean
 
 
-def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, tmp_path):
+def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,
+                                   tmp_path):  # fmt: skip
     reports = tmp_path / "reports"
     results = affordance_results(tmp_path / "results.parquet")
     uci = uci_results(tmp_path / "uci.parquet")
@@ -120,6 +121,8 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "--affordance-results", results, "--uci-results", uci, "--similarity", similarity, "--similarity-metrics", similarity / "similarity.json",
         "--demos", demonstrated / "demos.parquet", "--demonstrate-metrics", demonstrated / "demonstrate.json",
         "--task-results", tasks, "--task-similarity-metrics", similarity / "task_similarity.json",
+        "--planned", grasp_planned / "planned.parquet", "--planned-mcap", grasp_planned / "planned",
+        "--lift-frames", grasp_planned / "lift_frames.mcap", "--planning-metrics", grasp_planned / "grasp_planning.json",
         "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
     )  # fmt: skip
     html = (reports / "index.html").read_text()
@@ -137,6 +140,7 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "demonstrations",
         "task_importance_0",
         "task_kl",
+        "planned_grasps",
     }
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
@@ -151,6 +155,7 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
     assert "## Demonstrated task grasps" in markdown and "| HandleGrasp |" in markdown
     assert "### Table 0.11, 70/30 splits holding out whole object categories" in markdown
     assert "| HandleGrasp (5,9) |" in markdown and "thesis Table 0.12" in markdown
+    assert "## Planning task grasps for new objects" in markdown and "| ours (kNN filter + eq. 51) |" in markdown
 
 
 def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
@@ -158,7 +163,8 @@ def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
         "report.py", "--objects", "x", "--captures", "x", "--quality", "x", "--clouds", "x", "--features", "x",
         "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--uci-results", "x", "--similarity", "x",
         "--similarity-metrics", "x", "--demos", "x", "--demonstrate-metrics", "x", "--task-results", "x",
-        "--task-similarity-metrics", "x", "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
+        "--task-similarity-metrics", "x", "--planned", "x", "--planned-mcap", "x", "--lift-frames", "x",
+        "--planning-metrics", "x", "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
         "--markdown", tmp_path / "a" / "report.md", "--figures", tmp_path / "b" / "figures", check=False,
     )  # fmt: skip
     assert result.returncode == 2 and "--figures must be a directory beside --html" in result.stderr

@@ -256,7 +256,7 @@ class DemonstrateParams(_Section):
     strict: bool  # source: file -- true: an invalid row fails the stage; false: it is skipped with its reason
     counts: Literal["full", "thesis"]  # thesis: per task, the (positives, negatives) of thesis Table 0.11
     grasps_per_task: int = Field(ge=1, le=50)
-    random_per_capture: int = Field(ge=0, le=50)
+    proposed_per_capture: int = Field(ge=0, le=50)  # robot-proposed (synthesized) grasps annotated per capture
     attempts: int = Field(ge=1, le=1000)
     surface_samples: int = Field(ge=100)
     depth_m: Range
@@ -264,6 +264,7 @@ class DemonstrateParams(_Section):
     width_margin_m: NonNeg
     max_width_m: float = Field(gt=0.0)
     table_clearance_m: NonNeg
+    pregrasp_m: float = Field(gt=0.0)  # placements the gripper cannot reach from this far back are given up
     max_approach_z: Annotated[float, Field(ge=-1.0, le=1.0)]
     position_noise_m: NonNeg
     approach_noise_deg: NonNeg
@@ -278,6 +279,65 @@ class GraspFeatureParams(_Section):
     workers: int = Field(ge=1, le=64)
     ransac_iterations: int = Field(ge=10, le=100000)  # per primitive, on the box's points
     ransac_max_points: int = Field(ge=50)  # the box's points are subsampled (seeded) to this many
+
+
+class SynthesisParams(_Section):
+    """Plane-slicing grasp synthesis (:mod:`holigrasp.grasping.synthesis`), metres."""
+
+    grasps: int = Field(ge=1, le=100000)
+    slice_m: float = Field(gt=0.0)
+    width_margin_m: NonNeg
+    max_width_m: float = Field(gt=0.0)
+    depth_m: Range
+    height_m: Range
+    max_approach_z: Annotated[float, Field(ge=-1.0, le=1.0)]
+    min_box_points: int = Field(ge=1)
+    max_rounds: int = Field(ge=1, le=100)
+    slice_points: int = Field(ge=10)
+    table_clearance_m: NonNeg
+
+
+class SimParams(_Section):
+    """Grasp execution in pybullet (:mod:`holigrasp.sim.lift`, :mod:`holigrasp.sim.gripper`): SI units, degrees."""
+
+    rate_hz: int = Field(ge=60, le=10000)
+    solver_iterations: int = Field(ge=1, le=10000)
+    settle_s: NonNeg
+    pregrasp_m: float = Field(gt=0.0)
+    lift_m: float = Field(gt=0.0)
+    hold_s: NonNeg
+    success_rise_m: float = Field(gt=0.0)
+    min_width_m: NonNeg
+    pour_deg: float
+    object_mass_kg: float = Field(gt=0.0)
+    table_friction: NonNeg
+    pieces: int = Field(ge=1, le=64)
+    grip_force_n: float = Field(gt=0.0)
+    finger_friction: NonNeg
+    hand_mass_kg: float = Field(gt=0.0)
+    finger_mass_kg: float = Field(gt=0.0)
+    speed_m_s: float = Field(gt=0.0)
+    constraint_force_n: float = Field(gt=0.0)
+
+    @model_validator(mode="after")
+    def _rise(self) -> SimParams:
+        if self.success_rise_m > self.lift_m:
+            raise ValueError(f"success_rise_m ({self.success_rise_m}) cannot exceed lift_m ({self.lift_m})")
+        return self
+
+
+class GraspPlanningParams(_Section):
+    """The ``grasp_planning`` stage: plan for held-out objects, execute in simulation (thesis §5.g, §5.h.5)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    tasks: list[str] | None  # the tasks planned for; null = all seven
+    split: int = Field(ge=0)  # the tasks stage's held-out-instance split whose test objects are planned for
+    captures_per_object: int = Field(ge=1, le=100)
+    top: int = Field(ge=1, le=50)  # ranked grasps of ours executed per query
+    mcap_top: int = Field(ge=1, le=1000)  # ranked grasps per task written to the MCAP beside each capture
+    synthesis: SynthesisParams
+    sim: SimParams
 
 
 class UciParams(_Section):
@@ -348,6 +408,7 @@ class Params(_Section):
     demonstrate: DemonstrateParams
     grasp_features: GraspFeatureParams
     tasks: TaskParams
+    grasp_planning: GraspPlanningParams
     uci: UciParams
     similarity: SimilarityParams
     uci_clustering: ClusteringParams

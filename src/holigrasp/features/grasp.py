@@ -29,6 +29,8 @@ Three parts, in column order:
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import numpy as np
 
 from holigrasp.features.image_region import normalised_histogram
@@ -60,14 +62,15 @@ def grasp_feature_groups(object_groups: dict[str, list[str]], params: FeaturePar
     return groups
 
 
-def grasp_measures(cloud: Cloud, inside: np.ndarray, grasp: Grasps, axes: np.ndarray,
-                   object_volume: float) -> dict[str, np.ndarray]:  # fmt: skip
+def grasp_measures(cloud: Cloud, inside: np.ndarray, grasp: Grasps, axes: np.ndarray, object_volume: float,
+                   grasped: float | None = None) -> dict[str, np.ndarray]:  # fmt: skip
     """The §4.b.1 measures of one grasp (``grasp`` holds one row) on a cloud; ``inside`` (N,) its box mask.
 
-    ``axes`` (3, 3) are the object's principal axes (rows), ``object_volume`` its hull volume (m³).
+    ``axes`` (3, 3) are the object's principal axes (rows), ``object_volume`` its hull volume (m³);
+    ``grasped``, the hull volume of the box's points, if already known (it is the O-volume).
     """
     approach = grasp.approach[0]
-    grasped = convex_hull_volume(cloud.points[inside])
+    grasped = convex_hull_volume(cloud.points[inside]) if grasped is None else grasped
     share = grasped / object_volume if object_volume > 0 else 0.0
     cosines = np.clip(-(cloud.normals[inside] @ approach), -1.0, 1.0)
     angles = np.degrees(np.arccos(cosines))
@@ -91,12 +94,17 @@ def grasp_vectors(
     params: FeatureParams,
     hog_codebook: np.ndarray,
     rngs: list[np.random.Generator],
+    needed: Collection[str] | None = None,
 ) -> list[dict[str, np.ndarray]]:
     """The grasp vector (group → values) of each grasp on one capture.
 
     ``object_features`` maps the object vector's groups to the capture's values; ``masks`` are
-    the grasps' box masks over the cloud; ``rngs`` one generator per grasp (RANSAC on the box).
+    the grasps' box masks over the cloud; ``rngs`` one generator per grasp (RANSAC on the box);
+    ``needed`` (grasp-vector group names) skips the local groups outside it.
     """
+    local_needed = (
+        None if needed is None else {g.removeprefix(LOCAL_PREFIX) for g in needed if g.startswith(LOCAL_PREFIX)}
+    )
     axes = principal_axes(cloud.points)
     object_volume = float(object_features["volume"][0])
     global_part = {
@@ -105,9 +113,11 @@ def grasp_vectors(
     out = []
     for g, (inside, rng) in enumerate(zip(masks, rngs, strict=True)):
         box_cloud = Cloud(cloud.points[inside], cloud.normals[inside], cloud.pixels[inside])
-        local = point_set_groups(box_cloud, {k: w[inside] for k, w in words.items()}, rgb, params, hog_codebook, rng)
+        local = point_set_groups(box_cloud, {k: w[inside] for k, w in words.items()}, rgb, params, hog_codebook, rng,
+                                 local_needed)  # fmt: skip
         vector = dict(global_part)
         vector.update({LOCAL_PREFIX + k: v for k, v in local.items()})
-        vector.update(grasp_measures(cloud, inside, grasps.take(slice(g, g + 1)), axes, object_volume))
+        grasped = float(local["volume"][0]) if "volume" in local else None
+        vector.update(grasp_measures(cloud, inside, grasps.take(slice(g, g + 1)), axes, object_volume, grasped))
         out.append(vector)
     return out

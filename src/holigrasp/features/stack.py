@@ -25,6 +25,7 @@ group's columns, so feature weights can be painted back onto the points (eq. 44)
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -105,6 +106,7 @@ def point_set_groups(
     params: FeatureParams,
     hog_codebook: np.ndarray,
     rng: np.random.Generator,
+    needed: Collection[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """The families that describe any set of an object's points: the whole object, or a grasp box (§5.g.1).
 
@@ -113,23 +115,28 @@ def point_set_groups(
     statistics) and FPFH words come from ``words``, each point's bin or codeword computed
     once on the whole object (a point's FPFH describes its neighbourhood on the object,
     whichever box it falls in). So the set of all points gives the object's features.
+    ``needed`` restricts the result to those groups (a planner skips what its transform ignores).
     """
-    fit = fit_primitives(cloud.points, cloud.normals, params.ransac_iterations, params.ransac_distance_m,
-                         params.ransac_max_points, rng)  # fmt: skip
-    colour_hist, colour_stats = colour_histogram(words["colour"])
-    groups = {
-        "volume": np.array([convex_hull_volume(cloud.points)]),
-        "shape": np.array([fit.scores[p] for p in PRIMITIVES]),
-        "dimensions": np.array(fit.dimensions),
-        "elongation": np.array(fit.elongation),
-        "intensity": normalised_histogram(words["intensity"], params.histogram_bins),
-        "colour": colour_hist,
-        "colour_stats": colour_stats,
-        **{g: normalised_histogram(words[g], params.fpfh_words) for g in map(fpfh_group, params.fpfh_radii_m)},
-        "hog": normalised_histogram(assign_words(hog_blocks(rgb, cloud.pixels, params.hog_cell_px), hog_codebook),
-                                    len(hog_codebook)),
-    }  # fmt: skip
-    return {g: np.asarray(groups[g], dtype=np.float64) for g in point_set_group_names(params)}
+    wanted = [g for g in point_set_group_names(params) if needed is None or g in needed]
+    groups: dict[str, np.ndarray] = {}
+    if {"shape", "dimensions", "elongation"} & set(wanted):
+        fit = fit_primitives(cloud.points, cloud.normals, params.ransac_iterations, params.ransac_distance_m,
+                             params.ransac_max_points, rng)  # fmt: skip
+        groups.update(shape=np.array([fit.scores[p] for p in PRIMITIVES]), dimensions=np.array(fit.dimensions),
+                      elongation=np.array(fit.elongation))  # fmt: skip
+    if "volume" in wanted:
+        groups["volume"] = np.array([convex_hull_volume(cloud.points)])
+    if {"colour", "colour_stats"} & set(wanted):
+        groups["colour"], groups["colour_stats"] = colour_histogram(words["colour"])
+    if "intensity" in wanted:
+        groups["intensity"] = normalised_histogram(words["intensity"], params.histogram_bins)
+    for g in map(fpfh_group, params.fpfh_radii_m):
+        if g in wanted:
+            groups[g] = normalised_histogram(words[g], params.fpfh_words)
+    if "hog" in wanted:
+        blocks = hog_blocks(rgb, cloud.pixels, params.hog_cell_px)
+        groups["hog"] = normalised_histogram(assign_words(blocks, hog_codebook), len(hog_codebook))
+    return {g: np.asarray(groups[g], dtype=np.float64) for g in wanted}
 
 
 def stack_features(

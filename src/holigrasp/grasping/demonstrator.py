@@ -2,11 +2,12 @@
 
 In the thesis a person placed grasps on each object in front of the robot and annotated every
 grasp with the tasks it suits. Here, per segmented capture, the demonstrator places
-``grasps_per_task`` grasps for every task the object offers and ``random_per_capture`` casual
-grasps at random visible points, with a person's imprecision; the rules of
-:mod:`holigrasp.grasping.rules` then label every grasp for *every* task, and a small share of
-labels is flipped (annotation slips). Negatives are therefore real grasps placed for other
-tasks, or on the wrong part, or casually.
+``grasps_per_task`` grasps for every task the object offers, with a person's imprecision, and
+annotates ``proposed_per_capture`` grasps the robot proposes (drawn from the planner's own
+synthesis, :mod:`holigrasp.grasping.synthesis`, so the demonstrations also cover the kind of grasp
+the planner will have to judge); the rules of :mod:`holigrasp.grasping.rules` then label every
+grasp for *every* task, and a small share of labels is flipped (annotation slips). Negatives are
+therefore real grasps placed for other tasks, or on the wrong part, or proposed by the robot.
 
 How a grasp is placed for each task (the *intent*; the label comes from the rules) is
 :data:`PLACEMENTS`, which the report prints as a table beside the rules.
@@ -17,24 +18,29 @@ side, and a placement wider than ``max_width_m`` (the gripper's opening) is give
 box is raised so it stays ``table_clearance_m`` above the table; the hand comes from the
 camera's side and never from below (approach z ≤ ``max_approach_z``); finally the centre is
 jittered by ``position_noise_m`` and the approach by ``approach_noise_deg``. A placement whose
-box holds fewer than ``rules.min_box_points`` observed points is given up too; each grasp has
+box holds fewer than ``rules.min_box_points`` observed points is given up too, and so is one the
+robot's hand could not reach from ``pregrasp_m`` back without touching the table or the object
+(the demonstrator knows the gripper, as §5.h.5 says a demonstrator should); each grasp has
 ``attempts`` tries.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from holigrasp.grasping.feasibility import raised, reachable
 from holigrasp.grasping.grasps import Grasps, box_masks, orthonormal_closing
 from holigrasp.grasping.objects import ObservedObject, principal_axes, relative_positions
 from holigrasp.grasping.rules import AFFORDANCE_OF, compatibility
+from holigrasp.grasping.synthesis import SynthesisError, SynthesisSettings, synthesize
 from holigrasp.grasping.tasks import TASKS
 from holigrasp.params import DemonstrateParams
 
-RANDOM_INTENT = "random"
+PROPOSED_INTENT = "proposed"
 PLACEMENTS: dict[str, str] = {
     "HandleGrasp": "on a visible point of the handle away from where it joins the rest (the farther half), centred "
     "on the handle's local cross-section, at right angles to its local axis from the side that puts the least of the "
@@ -49,7 +55,7 @@ PLACEMENTS: dict[str, str] = {
     "of the object's height, from the side",
     "PickUp": "at the centre of mass; from above for flat objects (< 4 cm tall), from the side of the main axis "
     "otherwise",
-    RANDOM_INTENT: "a casual grasp at a random visible point, against its surface normal (within 20°)",
+    PROPOSED_INTENT: "proposed by the robot's plane-slicing synthesis (the planner's own), annotated as it is",
 }
 
 
@@ -132,20 +138,21 @@ def _box(obj: ObservedObject, centre: np.ndarray, approach: np.ndarray, closing:
         return None
     centre = centre + 0.5 * (lo + hi) * closing
     grasp = Grasps(centre[None], approach[None], closing[None], np.array([[width, depth, height]]))
-    lowest = grasp.corners()[0, :, 2].min()
-    return Grasps(grasp.centre + [0.0, 0.0, max(0.0, params.table_clearance_m - lowest)], grasp.approach,
-                  grasp.closing, grasp.box)  # fmt: skip
+    return raised(grasp, params.table_clearance_m)
 
 
 def _perturbed(
     obj: ObservedObject, grasp: Grasps, params: DemonstrateParams, rng: np.random.Generator
 ) -> Grasps | None:
-    """``grasp`` with the centre and approach jittered; None if its box then holds too few observed points."""
+    """``grasp`` with the centre and approach jittered; None if its box then holds too few observed points,
+    or the gripper could not reach it (:func:`holigrasp.grasping.feasibility.reachable`, on the true surface)."""
     centre = grasp.centre[0] + rng.normal(0.0, params.position_noise_m, 3)
     approach = _tilted(grasp.approach[0], params.approach_noise_deg * abs(rng.normal()), rng)
     closing = orthonormal_closing(approach[None], grasp.closing)[0]
-    out = Grasps(centre[None], approach[None], closing[None], grasp.box)
-    return out if next(box_masks(obj.points, out)).sum() >= params.rules.min_box_points else None
+    out = raised(Grasps(centre[None], approach[None], closing[None], grasp.box), params.table_clearance_m)
+    if next(box_masks(obj.points, out)).sum() < params.rules.min_box_points:
+        return None
+    return out if reachable(obj.surface, out, params.pregrasp_m)[0] else None
 
 
 def _size(params: DemonstrateParams, rng: np.random.Generator) -> tuple[float, float]:
@@ -236,15 +243,6 @@ def _pick_up(obj, params, rng):
     return place(obj, obj.com, approaches[0], np.cross(axis, approaches[0]), params, rng) if approaches else None
 
 
-def _casual(obj, params, rng):
-    k = rng.integers(len(obj.points))
-    approach = _tilted(-obj.normals[k], 20.0, rng)
-    if approach[2] > params.max_approach_z:
-        return None
-    depth_mid = 0.5 * (params.depth_m.low + params.depth_m.high)
-    return place(obj, obj.points[k] + (0.5 * depth_mid - 0.01) * approach, approach, rng.normal(size=3), params, rng)
-
-
 PROPOSERS: dict[str, Callable] = {
     "HandleGrasp": _handle_grasp,
     "Tool": lambda obj, params, rng: _handle_grasp(obj, params, rng, far=0.6),
@@ -253,22 +251,22 @@ PROPOSERS: dict[str, Callable] = {
     "HandOver": _hand_over,
     "Pouring": _pouring,
     "PickUp": _pick_up,
-    RANDOM_INTENT: _casual,
 }
 
 
-def demonstrate(obj: ObservedObject, params: DemonstrateParams, rng: np.random.Generator):
+def demonstrate(obj: ObservedObject, params: DemonstrateParams, synthesis: SynthesisSettings, rng: np.random.Generator):
     """Place, label and perturb the labels of one capture's grasps.
+
+    ``synthesis`` is the planner's synthesis, which proposes the robot's grasps.
 
     Returns
     -------
     grasps : Grasps
-    intents : list of str, the task (or ``random``) each grasp was placed for
+    intents : list of str, the task each grasp was placed for, or ``proposed``
     labels : {task: (G,) bool} the labels after annotation slips
     flipped : {task: (G,) bool} which labels the slips flipped
     """
     wanted = [t for t in applicable_tasks(obj, params.rules.min_box_points) for _ in range(params.grasps_per_task)]
-    wanted += [RANDOM_INTENT] * params.random_per_capture
     placed, intents = [], []
     for intent in wanted:
         for _ in range(params.attempts):
@@ -277,6 +275,15 @@ def demonstrate(obj: ObservedObject, params: DemonstrateParams, rng: np.random.G
                 placed.append(grasp)
                 intents.append(intent)
                 break
+    if params.proposed_per_capture:
+        pool_size = 4 * params.proposed_per_capture
+        try:
+            pool = synthesize(obj.points, obj.camera, replace(synthesis, grasps=pool_size), rng)
+        except SynthesisError:
+            pool = Grasps.stack([])
+        picks = np.sort(rng.choice(len(pool), size=min(params.proposed_per_capture, len(pool)), replace=False))
+        placed.append(pool.take(picks))
+        intents += [PROPOSED_INTENT] * len(picks)
     grasps = Grasps.stack(placed)
     truth = compatibility(obj, grasps, params.rules) if len(grasps) else {t: np.zeros(0, bool) for t in TASKS}
     flipped = {t: rng.random(len(grasps)) < params.mislabel_rate for t in TASKS}

@@ -20,6 +20,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 UNIT_TOL = 1e-3  # |‖v‖ − 1| and |approach · closing| above this are not a valid frame
 
@@ -63,7 +64,7 @@ class Grasps:
 
     def local(self, points: np.ndarray) -> np.ndarray:
         """(G, N, 3) coordinates of (N, 3) support-frame points in every grasp's frame (x, y, z)."""
-        return np.einsum("gnk,gkj->gnj", points[None] - self.centre[:, None], self.rotations())
+        return np.matmul(points[None] - self.centre[:, None], self.rotations())
 
     def palm(self) -> np.ndarray:
         """(G, 3) palm positions: the centre backed off by half the box depth."""
@@ -91,8 +92,22 @@ def invalid_frames(approach: np.ndarray, closing: np.ndarray, tol: float = UNIT_
 
 
 def box_masks(points: np.ndarray, grasps: Grasps, chunk: int = 256) -> Iterator[np.ndarray]:
-    """For each grasp in order, the (N,) bool mask of the points inside its box (chunks of grasps at a time)."""
+    """For each grasp in order, the (N,) bool mask of the points inside its box.
+
+    Many grasps on one cloud go through a KD-tree: only the points within half a box diagonal of
+    a centre are tested. A few are tested directly, ``chunk`` grasps at a time.
+    """
     half = 0.5 * grasps.box[:, [2, 0, 1]]  # along x, y, z
+    if len(grasps) > 16:
+        rotations = grasps.rotations()
+        nearby = cKDTree(points).query_ball_point(grasps.centre, np.linalg.norm(half, axis=1) * (1 + 1e-9))
+        for g, candidates in enumerate(nearby):
+            index = np.asarray(candidates, dtype=np.int64)
+            local = (points[index] - grasps.centre[g]) @ rotations[g]
+            mask = np.zeros(len(points), dtype=bool)
+            mask[index[(np.abs(local) <= half[g]).all(axis=1)]] = True
+            yield mask
+        return
     for start in range(0, len(grasps), chunk):
         part = grasps.take(slice(start, start + chunk))
         inside = (np.abs(part.local(points)) <= half[start : start + chunk, None]).all(axis=2)

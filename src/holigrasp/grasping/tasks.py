@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
+import pandas as pd
+
 TASKS: tuple[str, ...] = ("HandleGrasp", "HandOver", "LiftTop", "PickUp", "Pouring", "Squeeze", "Tool")
 
 
@@ -51,3 +54,24 @@ THESIS_TABLE_0_12: dict[str, tuple[str, str, str]] = {
     "Pouring": ("HandleGrasp", "Squeeze", "LiftTop"), "Squeeze": ("HandOver", "HandleGrasp", "PickUp"),
     "Tool": ("Squeeze", "HandleGrasp", "HandOver"),
 }  # fmt: skip
+
+
+def task_problem(features: pd.DataFrame, demos: pd.DataFrame, task: str, columns: list[str]):
+    """One task's binary problem over the grasps labelled for it, as the ``tasks`` stage poses it.
+
+    ``features`` are the rows of ``grasps.parquet``, ``demos`` those of ``demos.parquet`` indexed by
+    ``grasp_id``. Returns (X (n, D), y (n,) 0/1, object ids (n,), categories (n,), labelled (N,) mask
+    over ``features``), in the row order of ``features``; the ``grasp_planning`` stage rebuilds
+    the stage's splits from exactly this.
+    """
+    labels = demos.loc[features.grasp_id, task_column(task)]
+    labelled = labels.notna().to_numpy()
+    X = features.loc[labelled, columns].to_numpy(dtype=np.float64)
+    y = labels[labelled].astype(bool).to_numpy().astype(int)
+    return X, y, features.object_id.to_numpy()[labelled], features.category.to_numpy()[labelled], labelled
+
+
+def true_labels(demos: pd.DataFrame, task: str) -> np.ndarray:
+    """(N,) a task's labels with the annotation slips undone (the ``flipped`` column of ``demos.parquet``)."""
+    flipped = demos["flipped"].fillna("").str.split(",").apply(lambda tasks: task in tasks).to_numpy()
+    return demos[task_column(task)].fillna(False).astype(bool).to_numpy() ^ flipped

@@ -110,20 +110,28 @@ def write_capture(path: str | Path, frame: RGBDFrame, depth_encoding: str = "16U
     if frame.part_ids is not None:
         messages.append((CANONICAL_TOPICS.part_ids, "sensor_msgs/msg/Image",
                          ros2.image_message(frame.part_ids, "mono8", t, OPTICAL_FRAME)))  # fmt: skip
+    write_messages(path, messages, t)
+
+
+def write_messages(path: str | Path, messages: list[tuple[str, str, dict]], stamp_ns: int) -> None:
+    """Write ``(topic, schema name, message)`` triples, all at log time ``stamp_ns``, to an MCAP atomically."""
     with atomic_path(path) as tmp, open(tmp, "wb") as stream:
         writer = Writer(stream, compression=CompressionType.ZSTD)
         writer.start(profile="ros2", library=LIBRARY)
         schema_ids: dict[str, int] = {}
+        channels: dict[str, int] = {}
         for sequence, (topic, schema_name, message) in enumerate(messages):
             if schema_name not in schema_ids:
                 schema_ids[schema_name] = writer.register_schema(
                     name=schema_name, encoding="ros2msg", data=ros2.SCHEMAS[schema_name].encode()
                 )
-            channel = writer.register_channel(topic=topic, message_encoding="cdr", schema_id=schema_ids[schema_name])
+            if topic not in channels:
+                channels[topic] = writer.register_channel(topic=topic, message_encoding="cdr",
+                                                          schema_id=schema_ids[schema_name])  # fmt: skip
             writer.add_message(
-                channel_id=channel,
-                log_time=t,
-                publish_time=t,
+                channel_id=channels[topic],
+                log_time=stamp_ns,
+                publish_time=stamp_ns,
                 sequence=sequence,
                 data=ros2.encoder(schema_name)(message),
             )

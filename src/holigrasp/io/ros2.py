@@ -1,7 +1,8 @@
 """ROS 2 message definitions (``ros2msg`` text, as rosbag2 stores them) and CDR encoders.
 
 The definitions are those of ROS 2 Humble / Jazzy for ``sensor_msgs/msg/Image``,
-``sensor_msgs/msg/CameraInfo`` and ``geometry_msgs/msg/PoseStamped``, each followed by its
+``sensor_msgs/msg/CameraInfo``, ``sensor_msgs/msg/PointCloud2``, ``geometry_msgs/msg/PoseStamped``
+and ``geometry_msgs/msg/PoseArray``, each followed by its
 dependencies in the concatenated format MCAP's ``ros2msg`` schema encoding expects, so that
 ROS 2 tools, Foxglove and ``mcap_ros2``'s decoder read our files.
 """
@@ -25,6 +26,26 @@ _TIME = """\
 MSG: builtin_interfaces/Time
 int32 sec
 uint32 nanosec
+"""
+
+
+_POSE = """\
+MSG: geometry_msgs/Pose
+geometry_msgs/Point position
+geometry_msgs/Quaternion orientation
+"""
+_POINT = """\
+MSG: geometry_msgs/Point
+float64 x
+float64 y
+float64 z
+"""
+_QUATERNION = """\
+MSG: geometry_msgs/Quaternion
+float64 x
+float64 y
+float64 z
+float64 w
 """
 
 
@@ -78,23 +99,49 @@ geometry_msgs/Pose pose
 """,
         _HEADER,
         _TIME,
+        _POSE,
+        _POINT,
+        _QUATERNION,
+    ),
+    "geometry_msgs/msg/PoseArray": _join(
         """\
-MSG: geometry_msgs/Pose
-geometry_msgs/Point position
-geometry_msgs/Quaternion orientation
+std_msgs/Header header
+geometry_msgs/Pose[] poses
 """,
+        _HEADER,
+        _TIME,
+        _POSE,
+        _POINT,
+        _QUATERNION,
+    ),
+    "sensor_msgs/msg/PointCloud2": _join(
         """\
-MSG: geometry_msgs/Point
-float64 x
-float64 y
-float64 z
+std_msgs/Header header
+uint32 height
+uint32 width
+sensor_msgs/PointField[] fields
+bool is_bigendian
+uint32 point_step
+uint32 row_step
+uint8[] data
+bool is_dense
 """,
+        _HEADER,
+        _TIME,
         """\
-MSG: geometry_msgs/Quaternion
-float64 x
-float64 y
-float64 z
-float64 w
+MSG: sensor_msgs/PointField
+uint8 INT8=1
+uint8 UINT8=2
+uint8 INT16=3
+uint8 UINT16=4
+uint8 INT32=5
+uint8 UINT32=6
+uint8 FLOAT32=7
+uint8 FLOAT64=8
+string name
+uint32 offset
+uint8 datatype
+uint32 count
 """,
     ),
 }
@@ -155,11 +202,39 @@ def camera_info_message(K: np.ndarray, width: int, height: int, stamp_ns: int, f
     }
 
 
-def pose_message(position: np.ndarray, quaternion_xyzw: np.ndarray, stamp_ns: int, frame_id: str) -> dict:
-    """A ``geometry_msgs/msg/PoseStamped``."""
+def _pose(position: np.ndarray, quaternion_xyzw: np.ndarray) -> dict:
     x, y, z = (float(v) for v in position)
     qx, qy, qz, qw = (float(v) for v in quaternion_xyzw)
-    return {
-        "header": header(stamp_ns, frame_id),
-        "pose": {"position": {"x": x, "y": y, "z": z}, "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}},
-    }
+    return {"position": {"x": x, "y": y, "z": z}, "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}
+
+
+def pose_message(position: np.ndarray, quaternion_xyzw: np.ndarray, stamp_ns: int, frame_id: str) -> dict:
+    """A ``geometry_msgs/msg/PoseStamped``."""
+    return {"header": header(stamp_ns, frame_id), "pose": _pose(position, quaternion_xyzw)}
+
+
+def pose_array_message(positions: np.ndarray, quaternions_xyzw: np.ndarray, stamp_ns: int, frame_id: str) -> dict:
+    """A ``geometry_msgs/msg/PoseArray`` of (P, 3) positions and (P, 4) xyzw quaternions."""
+    poses = [_pose(p, q) for p, q in zip(positions, quaternions_xyzw, strict=True)]
+    return {"header": header(stamp_ns, frame_id), "poses": poses}
+
+
+POINT_FIELD_FLOAT32, POINT_FIELD_UINT32 = 7, 6
+
+
+def point_cloud_message(points: np.ndarray, colours: np.ndarray, stamp_ns: int, frame_id: str) -> dict:
+    """A ``sensor_msgs/msg/PointCloud2`` of (N, 3) points (float32 x, y, z) and (N, 3) uint8 colours.
+
+    The colour is packed as RViz and Foxglove expect, one float32-sized ``rgb`` field holding
+    0x00RRGGBB.
+    """
+    n = len(points)
+    record = np.zeros(n, dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<u4")])
+    record["x"], record["y"], record["z"] = (points[:, i].astype("<f4") for i in range(3))
+    c = np.asarray(colours, dtype=np.uint32)
+    record["rgb"] = (c[:, 0] << 16) | (c[:, 1] << 8) | c[:, 2]
+    fields = [{"name": name, "offset": 4 * i, "datatype": POINT_FIELD_FLOAT32, "count": 1}
+              for i, name in enumerate("xyz")]  # fmt: skip
+    fields.append({"name": "rgb", "offset": 12, "datatype": POINT_FIELD_UINT32, "count": 1})
+    return {"header": header(stamp_ns, frame_id), "height": 1, "width": n, "fields": fields, "is_bigendian": False,
+            "point_step": 16, "row_step": 16 * n, "data": record.tobytes(), "is_dense": True}  # fmt: skip

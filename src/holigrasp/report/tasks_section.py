@@ -37,7 +37,7 @@ MODE_TITLES = {
     "category": "70/30 splits holding out whole object categories",
 }
 INTENT_COLOURS = {"HandleGrasp": "tab:red", "Tool": "tab:purple", "LiftTop": "tab:orange", "Squeeze": "tab:green",
-                  "HandOver": "tab:blue", "Pouring": "tab:cyan", "PickUp": "gold", "random": "white"}  # fmt: skip
+                  "HandOver": "tab:blue", "Pouring": "tab:cyan", "PickUp": "gold", "proposed": "white"}  # fmt: skip
 SHOWCASE = ("mug", "teapot", "pot", "hammer", "knife", "water_bottle", "spray_bottle", "milk_carton", "frying_pan")
 EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if bin(i ^ j).count("1") == 1]  # box corners one sign apart
 
@@ -120,7 +120,8 @@ def add_demonstrations_section(report: Report, demos_path: Path, metrics_path: P
     report.text(
         "The thesis's human demonstrator placed grasps on each object and marked every grasp compatible or not with "
         "seven tasks (§5.h.1). A simulated demonstrator stands in: on every segmented capture it places grasps for "
-        "the tasks the object offers and a few casual ones, with a person's jitter, and the rules below — which "
+        "the tasks the object offers, with a person's jitter, and annotates a few the robot's synthesis proposes; "
+        "the rules below — which "
         "look at the ground-truth parts the box holds, where on the object it sits, from where the hand comes and "
         "how the object would hang from it — label every grasp for every task; a few labels are then flipped "
         f"(annotation slips: {metrics['labels_flipped']} of {metrics['grasps']} grasps have one). This table is "
@@ -128,7 +129,7 @@ def add_demonstrations_section(report: Report, demos_path: Path, metrics_path: P
     )
     sentences = rule_sentences(rules)
     report.table(["Task", "how a grasp is placed for it", "a grasp is compatible when"],
-                 [[t, PLACEMENTS[t], sentences[t]] for t in TASKS] + [["random", PLACEMENTS["random"], "—"]])  # fmt: skip
+                 [[t, PLACEMENTS[t], sentences[t]] for t in TASKS] + [["proposed", PLACEMENTS["proposed"], "—"]])  # fmt: skip
     rows = []
     for task in TASKS:
         ours = metrics["per_task"][task]
@@ -138,12 +139,12 @@ def add_demonstrations_section(report: Report, demos_path: Path, metrics_path: P
     report.table(["Task", "placed for it", "of those compatible", "positives", "negatives", "thesis positives",
                   "thesis negatives"], rows,
                  f"{metrics['grasps']} grasps on {metrics['captures']} captures of {metrics['objects']} objects "
-                 f"({metrics['per_intent'].get('random', 0)} casual); every grasp is labelled for every task. The "
+                 f"({metrics['per_intent'].get('proposed', 0)} proposed by the robot); every grasp is labelled for every task. The "
                  "thesis's counts (Table 0.11) beside ours: `demonstrate.counts: thesis` reproduces them.")  # fmt: skip
     fig = demonstrations_figure(demos, captures_path, clouds)
     if fig is not None:
         report.figure(fig, "demonstrations", "Demonstrated grasp boxes drawn on captures, coloured by the task each "
-                      "was placed for (white: casual); the box is the volume between the fingers.")  # fmt: skip
+                      "was placed for (white: proposed by the robot); the box is the volume between the fingers.")  # fmt: skip
 
 
 def add_tasks_section(report: Report, results_path: Path) -> None:

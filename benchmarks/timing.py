@@ -1,0 +1,53 @@
+"""Timing a contender against its peer on a shared, noisy machine: repeated, interleaved, threads pinned.
+
+Each contender runs ``repeats`` times after ``warmup`` untimed runs, in turn with the others
+(A B A B …), so a slow spell of the machine hits every contender alike; the ratio of two
+contenders is taken run by run (the i-th A over the i-th B) and summarised by its median and
+min–max. A ratio whose min–max straddles 1 is a tie, not a win.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+
+import numpy as np
+from threadpoolctl import threadpool_info, threadpool_limits
+
+
+def interleaved(
+    contenders: dict[str, Callable[[], object]], repeats: int = 5, warmup: int = 1
+) -> dict[str, list[float]]:
+    """Seconds per run of each contender, the contenders taking turns; BLAS / OpenMP pinned to one thread."""
+    with threadpool_limits(1):
+        for _ in range(warmup):
+            for fn in contenders.values():
+                fn()
+        times: dict[str, list[float]] = {name: [] for name in contenders}
+        for _ in range(repeats):
+            for name, fn in contenders.items():
+                start = time.perf_counter()
+                fn()
+                times[name].append(time.perf_counter() - start)
+    return times
+
+
+def spread(values: list[float], scale: float = 1.0) -> str:
+    """``median (min–max)`` of ``values`` × ``scale``, three significant figures."""
+    v = np.asarray(values) * scale
+    return f"{np.median(v):.3g} ({v.min():.3g}–{v.max():.3g})"
+
+
+def ratio(slower: list[float], faster: list[float]) -> str:
+    """The run-by-run ratio ``slower / faster``: median (min–max), and ``tie`` when the range holds 1."""
+    r = np.asarray(slower) / np.asarray(faster)
+    verdict = " tie" if r.min() <= 1.0 <= r.max() else ""
+    return f"{np.median(r):.3g} ({r.min():.3g}–{r.max():.3g}){verdict}"
+
+
+def conditions() -> str:
+    """The thread settings and library versions a timing was taken under, for the notes of a table."""
+    pools = ", ".join(f"{p['internal_api']} {p['version']}" for p in threadpool_info())
+    return (f"one thread per process (threadpoolctl; NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'unset')}); "
+            f"thread pools: {pools or 'none'}")  # fmt: skip

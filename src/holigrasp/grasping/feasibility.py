@@ -1,0 +1,93 @@
+"""Where the hand goes for a grasp box, and whether it can get there (the Panda hand of :mod:`holigrasp.sim.gripper`).
+
+*The hand's pose.* A grasp box is the volume between the fingers; the hand is placed with its
+frame on the box's axes and its fingertips on the box's far face (``centre + depth/2 · approach``),
+so the pads cover the box's whole depth (the pads are 54 mm long, a box at most as deep). The TCP
+(the pads' middle) is then ``centre + (depth/2 − 27 mm) · approach``.
+
+*Above the table.* :func:`raised` lifts a box until its lowest corner is a clearance above the
+table (z = 0), as the demonstrator and the synthesis place every box.
+
+*Reaching it.* :func:`reachable` checks that the open hand can come in along the approach from
+the pregrasp (``pregrasp_m`` back) to the grasp without meeting the table or the object: no
+point of the object (the observed cloud for the planner, the true surface for the demonstrator)
+inside the volume the palm and the two open fingers sweep — fewer than ``min_hits`` such points
+count as noise — and no corner of the swept hand below the table. The region between the fingers
+is where the object is meant to be and is not checked.
+
+*The side the camera did not see.* A partial cloud hides the object's back, which the far finger
+meets. :func:`completed` adds the cloud mirrored through a vertical plane across the viewing
+direction (the symmetry completion of Bohg et al., "Mind the gap", 2011), placed at the back-most
+visible points (the 98th percentile along the view): everyday objects are mostly symmetric, and a
+plane that far back overestimates rather than misses their depth.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from holigrasp.grasping.grasps import Grasps
+from holigrasp.sim.gripper import FINGER_HALF, MAX_WIDTH_M, PALM_HALF, TCP_Z
+
+
+def hand_poses(grasps: Grasps) -> np.ndarray:
+    """(G, 4, 4) TCP poses of the hand for each grasp (module docstring), support or world frame as the grasps."""
+    poses = np.tile(np.eye(4), (len(grasps), 1, 1))
+    poses[:, :3, :3] = grasps.rotations()
+    poses[:, :3, 3] = grasps.centre + (0.5 * grasps.box[:, 1:2] - FINGER_HALF[2]) * grasps.approach
+    return poses
+
+
+def raised(grasps: Grasps, clearance: float) -> Grasps:
+    """The grasps with each box moved up until its lowest corner is ``clearance`` above z = 0."""
+    lowest = grasps.corners()[:, :, 2].min(axis=1)
+    lift = np.maximum(0.0, clearance - lowest)
+    return Grasps(grasps.centre + lift[:, None] * [0.0, 0.0, 1.0], grasps.approach, grasps.closing, grasps.box)
+
+
+def _swept_boxes(pregrasp_m: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(low, high) corners in the TCP frame of the palm's and the two open fingers' swept volumes."""
+    palm_z = (-TCP_Z - pregrasp_m, -TCP_Z + 2 * PALM_HALF[2])
+    finger_z = (-FINGER_HALF[2] - pregrasp_m, FINGER_HALF[2])
+    inner, outer = 0.5 * MAX_WIDTH_M, 0.5 * MAX_WIDTH_M + 2 * FINGER_HALF[1]
+    return [
+        (np.array([-PALM_HALF[0], -PALM_HALF[1], palm_z[0]]), np.array([PALM_HALF[0], PALM_HALF[1], palm_z[1]])),
+        (np.array([-FINGER_HALF[0], inner, finger_z[0]]), np.array([FINGER_HALF[0], outer, finger_z[1]])),
+        (np.array([-FINGER_HALF[0], -outer, finger_z[0]]), np.array([FINGER_HALF[0], -inner, finger_z[1]])),
+    ]
+
+
+def reachable(points: np.ndarray, grasps: Grasps, pregrasp_m: float, min_hits: int = 3,
+              table_tolerance_m: float = 0.0) -> np.ndarray:  # fmt: skip
+    """(G,) whether the open hand reaches each grasp from its pregrasp untouched (module docstring)."""
+    poses = hand_poses(grasps)
+    boxes = _swept_boxes(pregrasp_m)
+    corners = np.array([[lo[0] if i & 1 else hi[0], lo[1] if i & 2 else hi[1], lo[2] if i & 4 else hi[2]]
+                        for lo, hi in boxes for i in range(8)])  # fmt: skip
+    world_z = np.einsum("gj,cj->gc", poses[:, 2, :3], corners) + poses[:, 2, 3:4]
+    ok = world_z.min(axis=1) >= -table_tolerance_m
+    reach = max(float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi)))) for lo, hi in boxes)
+    tree = cKDTree(points)
+    for g in np.nonzero(ok)[0]:
+        near = np.asarray(tree.query_ball_point(poses[g, :3, 3], reach), dtype=np.int64)
+        if len(near) < min_hits:
+            continue
+        local = (points[near] - poses[g, :3, 3]) @ poses[g, :3, :3]
+        hits = sum(int(((local >= lo) & (local <= hi)).all(axis=1).sum()) for lo, hi in boxes)
+        ok[g] = hits < min_hits
+    return ok
+
+
+def completed(points: np.ndarray, camera: np.ndarray, quantile: float = 98.0) -> np.ndarray:
+    """The cloud and its mirror image through a vertical plane across the view (module docstring)."""
+    view = points.mean(0) - camera
+    view[2] = 0.0
+    norm = np.linalg.norm(view)
+    if norm < 1e-9:  # seen from straight above: the back is the table
+        return points
+    view /= norm
+    depth = points @ view
+    back = float(np.percentile(depth, quantile))
+    mirrored = points + (2.0 * (back - depth))[:, None] * view
+    return np.vstack([points, mirrored])
