@@ -270,6 +270,47 @@ stages:
       - data/metrics/grasp_planning.json:
           cache: false
 
+  prototypes:
+    cmd: >-
+      python stages/prototypes.py --params params.yaml --captures data/raw/captures.parquet
+      --objects data/raw/objects.parquet --clouds data/interim/clouds --demos data/raw/demos.parquet
+      --planned data/grasps/planned.parquet --prototypes data/prototypes/prototypes.parquet
+      --latent data/prototypes/latent.parquet --fitted data/prototypes/fitted.parquet
+      --metrics data/metrics/prototypes.json --no-progress
+    deps:
+      - stages/prototypes.py
+      - stages/_common.py
+      - src/holigrasp/grasping
+      - src/holigrasp/gplvm
+      - src/holigrasp/features
+      - src/holigrasp/evaluation
+      - src/holigrasp/sim
+      - src/holigrasp/catalogue
+      - src/holigrasp/perception/clouds.py
+      - src/holigrasp/io
+      - src/holigrasp/camera.py
+      - src/holigrasp/affordances.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/captures.parquet
+      - data/raw/captures
+      - data/raw/objects.parquet
+      - data/interim/clouds
+      - data/raw/demos.parquet
+      - data/grasps/planned.parquet
+    params:
+      - prototypes
+      - grasp_planning.synthesis
+      - grasp_planning.sim
+    outs:
+      - data/prototypes/prototypes.parquet
+      - data/prototypes/latent.parquet
+      - data/prototypes/fitted.parquet
+    metrics:
+      - data/metrics/prototypes.json:
+          cache: false
+
   uci_metric:
     cmd: >-
       python stages/uci_metric.py --params params.yaml
@@ -399,6 +440,8 @@ stages:
       --task-results data/tasks/results.parquet --task-similarity-metrics data/metrics/task_similarity.json
       --planned data/grasps/planned.parquet --planned-mcap data/grasps/planned --lift-frames data/grasps/lift_frames.mcap
       --planning-metrics data/metrics/grasp_planning.json
+      --prototypes data/prototypes/prototypes.parquet --prototype-latent data/prototypes/latent.parquet
+      --prototypes-metrics data/metrics/prototypes.json
       --clustering-results data/uci_clustering/results.parquet --clustering-latent data/uci_clustering/latent.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
@@ -445,6 +488,9 @@ stages:
       - data/grasps/planned
       - data/grasps/lift_frames.mcap
       - data/metrics/grasp_planning.json
+      - data/prototypes/prototypes.parquet
+      - data/prototypes/latent.parquet
+      - data/metrics/prototypes.json
     params:
       - report
       - demonstrate

@@ -193,6 +193,11 @@ grasp_planning:
     success_rise_m: 0.08    # the object must have risen this much, both fingers touching it
     min_width_m: 0.002      # fingers closer than this: they closed on nothing
     pour_deg: 90.0          # Pouring: turn about the closing axis after the lift
+    shake_m: 0.03           # shake: +-3 cm up and down ...
+    shake_hz: 3.0           # ... at 3 Hz ...
+    shake_s: 2.0            # ... for 2 s
+    store_tilt_deg: 15.0    # store: set down and let go, the object must stand within this of upright
+    hold_drift_m: 0.02      # after a motion the object must not have moved more than this in the hand
     object_mass_kg: 0.2     # as the captures' objects
     table_friction: 0.8
     pieces: 8               # convex pieces of a non-convex part (handles, hooks, cups)
@@ -202,6 +207,28 @@ grasp_planning:
     finger_mass_kg: 0.05
     speed_m_s: 0.1          # hand speed on approach and lift
     constraint_force_n: 300.0  # how hard the floating hand is held to its path
+prototypes:
+  seed: 43                  # which grasps and objects, box subsamples, the clusterings' starts
+  workers: 1                # processes over lift tests; the output does not depend on it
+  test_size: 0.3            # share of objects held out: the prototypes are fitted to them and executed
+  demo_sample: 40           # demonstrations lift-tested here; those that hold join the planner's held grasps
+  max_grasps: 40            # grasps clustered (a seeded sample of the held ones)
+  box_points: 64            # points of a box cloud (seeded subsample)
+  sigma_m: 0.005            # the KDE's kernel width (eq. 45)
+  grid_spacing_m: 0.004     # the grid eq. 45 is integrated on (at most sigma_m)
+  rotations: 4              # eq. 46: turns about the approach ...
+  translations_m: [-0.01, 0.0, 0.01]  # ... times shifts along it: l = 24 poses
+  power: 2.0                # p of eq. 46
+  sigma_k: 0.1              # sigma_K of the RBF K = exp(-d / sigma_K)
+  clusters: [2, 3]          # cluster counts (thesis figs 0.29-0.30)
+  kpca_components: 5        # kernel PCA dimensions of the Detry route
+  cgplvm:                   # the CGPLVM route (thesis 5.c.3)
+    dims: 8                 # the Gram matrix projected to 20 dimensions
+    inducing_per_cluster: 3
+    beta: 1.0               # prior precision of eq. 38
+    n_restarts: 1
+    max_iter: 60
+  candidates: 40            # synthesized poses each prototype is fitted at on a held-out object
 uci:
   seed: 17                  # splits, the class kept in the one-vs-rest check, initial transforms
   workers: 1                # processes over (dataset, split); the output does not depend on it

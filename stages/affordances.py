@@ -55,7 +55,7 @@ def main() -> None:
     for affordance in AFFORDANCES:
         y = labels.loc[groups, column_name(affordance)].to_numpy().astype(int)
         try:
-            jobs += split_jobs("affordances", affordance, X, y, dict.fromkeys(params.modes, groups), params.splits,
+            jobs += split_jobs("affordances", affordance, X, y, dict.fromkeys(params.modes, groups), params.splits_by_mode(),
                                params.test_size, params.seed, settings_from(params), METHODS)  # fmt: skip
         except ValueError as exc:
             raise StageError(f"affordance {affordance!r} splits: {exc}") from exc
@@ -70,7 +70,7 @@ def main() -> None:
         with open(npz_tmp, "wb") as stream:
             np.savez(stream, columns=np.array(columns), **transforms)
         write_json(metrics_tmp, summary(results, METHODS, "affordance"))
-    log.info("%d affordances x %d modes x %d splits evaluated", len(AFFORDANCES), len(params.modes), params.splits)
+    log.info("%d affordances x splits %s evaluated", len(AFFORDANCES), params.splits_by_mode())
 
 
 if __name__ == "__main__":

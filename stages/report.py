@@ -19,6 +19,7 @@ from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
 from holigrasp.report.perception_section import add_features_section, add_segmentation_section
 from holigrasp.report.planning_section import add_planning_section
+from holigrasp.report.prototypes_section import add_prototypes_section
 from holigrasp.report.similarity_section import add_similarity_section
 from holigrasp.report.tasks_section import add_demonstrations_section, add_tasks_section
 from holigrasp.report.uci_section import add_uci_section
@@ -49,6 +50,9 @@ def main() -> None:
     parser.add_argument("--planned-mcap", type=Path, required=True, help="data/grasps/planned (MCAP per capture)")
     parser.add_argument("--lift-frames", type=Path, required=True, help="data/grasps/lift_frames.mcap")
     parser.add_argument("--planning-metrics", type=Path, required=True, help="data/metrics/grasp_planning.json")
+    parser.add_argument("--prototypes", type=Path, required=True, help="data/prototypes/prototypes.parquet")
+    parser.add_argument("--prototype-latent", type=Path, required=True, help="data/prototypes/latent.parquet")
+    parser.add_argument("--prototypes-metrics", type=Path, required=True, help="data/metrics/prototypes.json")
     parser.add_argument("--clustering-results", type=Path, required=True, help="data/uci_clustering/results.parquet")
     parser.add_argument("--clustering-latent", type=Path, required=True, help="data/uci_clustering/latent.parquet")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
@@ -75,6 +79,7 @@ def main() -> None:
                            args.clouds, args.captures)  # fmt: skip
     add_planning_section(report, args.planned, args.planning_metrics, args.planned_mcap, args.lift_frames,
                          args.captures, args.clouds)  # fmt: skip
+    add_prototypes_section(report, args.prototypes, args.prototype_latent, args.prototypes_metrics)
     add_uci_section(report, args.uci_results)
     add_clustering_section(report, args.clustering_results, args.clustering_latent)
     report.write(args.html, args.markdown)

@@ -64,7 +64,7 @@ def main() -> None:
             raise StageError(f"{args.demos}: no grasp is labelled for task {task}")
         groups = {"random": objects, "instance": objects, "category": categories}
         try:
-            jobs += split_jobs("tasks", task, X, y, {m: groups[m] for m in params.modes}, params.splits,
+            jobs += split_jobs("tasks", task, X, y, {m: groups[m] for m in params.modes}, params.splits_by_mode(),
                                params.test_size, params.seed, settings_from(params), METHODS,
                                target_groups=objects)  # fmt: skip
         except ValueError as exc:
@@ -80,7 +80,7 @@ def main() -> None:
         with open(npz_tmp, "wb") as stream:
             np.savez(stream, columns=np.array(columns), **transforms)
         write_json(metrics_tmp, {**summary(results, METHODS, "task"), "per_task": per_task(results)})
-    log.info("%d tasks x %d modes x %d splits evaluated", len(TASKS), len(params.modes), params.splits)
+    log.info("%d tasks x splits %s evaluated", len(TASKS), params.splits_by_mode())
 
 
 if __name__ == "__main__":

@@ -154,3 +154,21 @@ def grasp_planned(rendered, segmented, featurised, demonstrated, grasp_featurise
     run_stage("grasp_planning.py", *planning_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated,
                                                   grasp_featurised, transforms, out))  # fmt: skip
     return out
+
+
+@pytest.fixture(scope="session")
+def prototyped(rendered, segmented, demonstrated, grasp_planned, tmp_path_factory) -> Path:
+    """The ``prototypes`` stage on the tiny dataset."""
+    out = tmp_path_factory.mktemp("prototypes")
+    run_stage("prototypes.py", *prototypes_args(rendered, segmented, demonstrated, grasp_planned, out))
+    return out
+
+
+def prototypes_args(rendered: Path, segmented: Path, demonstrated: Path, planned: Path, out: Path) -> list[str | Path]:
+    return [
+        "--params", TEST_PARAMS, "--captures", rendered / "captures.parquet", "--objects", rendered / "objects.parquet",
+        "--clouds", segmented / "clouds", "--demos", demonstrated / "demos.parquet",
+        "--planned", planned / "planned.parquet", "--prototypes", out / "prototypes.parquet",
+        "--latent", out / "latent.parquet", "--fitted", out / "fitted.parquet", "--metrics", out / "prototypes.json",
+        "--no-progress",
+    ]  # fmt: skip

@@ -85,3 +85,12 @@ def test_pouring_keeps_a_well_held_box_and_runs_are_repeatable(settings):
 def test_an_unknown_test_is_a_clear_error(settings):
     with pytest.raises(ValueError, match="grasp test 'shake it' is not one of lift, pour"):
         lift(block(0.05, 0.05, 0.1), hand([0, 0, 0.08], [0, 0, -1], [0, 1, 0]), settings, "shake it")
+
+
+def test_shaking_and_storing_a_well_held_box(settings):
+    """A 200 g box held across its middle survives ±3 cm at 3 Hz, and set down again it stands upright."""
+    pose = hand([0, 0, 0.05], [-1, 0, 0], [0, 1, 0])
+    assert lift(block(0.05, 0.05, 0.10), pose, settings, "shake").reason == "held"
+    assert lift(block(0.05, 0.05, 0.10), pose, settings, "store").reason == "held"
+    thin_pin = dataclasses.replace(settings, gripper=dataclasses.replace(settings.gripper, grip_force_n=0.3))
+    assert lift(block(0.05, 0.05, 0.10), pose, thin_pin, "lift").reason == "slipped"  # 0.3 N cannot hold 200 g

@@ -103,7 +103,7 @@ def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
 
 
 def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,
-                                   tmp_path):  # fmt: skip
+                                   prototyped, tmp_path):  # fmt: skip
     reports = tmp_path / "reports"
     results = affordance_results(tmp_path / "results.parquet")
     uci = uci_results(tmp_path / "uci.parquet")
@@ -123,6 +123,8 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "--task-results", tasks, "--task-similarity-metrics", similarity / "task_similarity.json",
         "--planned", grasp_planned / "planned.parquet", "--planned-mcap", grasp_planned / "planned",
         "--lift-frames", grasp_planned / "lift_frames.mcap", "--planning-metrics", grasp_planned / "grasp_planning.json",
+        "--prototypes", prototyped / "prototypes.parquet", "--prototype-latent", prototyped / "latent.parquet",
+        "--prototypes-metrics", prototyped / "prototypes.json",
         "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
     )  # fmt: skip
     html = (reports / "index.html").read_text()
@@ -141,6 +143,7 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "task_importance_0",
         "task_kl",
         "planned_grasps",
+        "prototypes_2",
     }
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
@@ -164,7 +167,8 @@ def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
         "--point-words", "x", "--features-metrics", "x", "--affordance-results", "x", "--uci-results", "x", "--similarity", "x",
         "--similarity-metrics", "x", "--demos", "x", "--demonstrate-metrics", "x", "--task-results", "x",
         "--task-similarity-metrics", "x", "--planned", "x", "--planned-mcap", "x", "--lift-frames", "x",
-        "--planning-metrics", "x", "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
+        "--planning-metrics", "x", "--prototypes", "x", "--prototype-latent", "x", "--prototypes-metrics", "x",
+        "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
         "--markdown", tmp_path / "a" / "report.md", "--figures", tmp_path / "b" / "figures", check=False,
     )  # fmt: skip
     assert result.returncode == 2 and "--figures must be a directory beside --html" in result.stderr

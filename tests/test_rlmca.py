@@ -133,6 +133,29 @@ def test_same_seed_same_transform():
     np.testing.assert_array_equal(a, RLMCA(random_state=3).fit(X, y).components_)
 
 
+def test_precomputed_targets_give_the_same_fit():
+    X, y = informative_and_noise()
+    groups = np.arange(len(y)) // 4
+    targets = target_neighbours(X, y, 3, groups)
+    a = RLMCA(lam=2.0, max_iter=30, random_state=3).fit(X, y, groups=groups).components_
+    np.testing.assert_array_equal(a, RLMCA(lam=2.0, max_iter=30, random_state=3).fit(X, y, targets=targets).components_)
+
+
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (lambda t, y: t[:, :2], "targets must be an"),
+        (lambda t, y: t + len(y), "targets index outside"),
+        (lambda t, y: np.where(np.arange(len(y))[:, None] == 0, 0, t), "another point of the same class"),
+        (lambda t, y: np.roll(t, 1, axis=0), "another point of the same class"),
+    ],
+)  # fmt: skip
+def test_bad_precomputed_targets(bad, message):
+    X, y = informative_and_noise()
+    with pytest.raises(ValueError, match=message):
+        RLMCA().fit(X, y, targets=bad(target_neighbours(X, y, 3), y))
+
+
 @pytest.mark.parametrize(
     "make, estimator, message",
     [

@@ -200,6 +200,7 @@ class ProtocolParams(_Section):
     workers: int = Field(ge=1, le=64)
     modes: list[Literal["random", "instance", "category"]] = Field(min_length=1)
     splits: int = Field(ge=1, le=1000)
+    held_out_splits: int | None = Field(default=None, ge=1, le=1000)  # instance / category modes; None: splits
     test_size: float = Field(gt=0.0, lt=1.0)
     cv_folds: int = Field(ge=2, le=20)
     k: int = Field(ge=1, le=50)
@@ -211,6 +212,11 @@ class ProtocolParams(_Section):
     tol: float = Field(gt=0.0)
     pca_grid: list[Annotated[int, Field(ge=0, le=20)]] = Field(min_length=1)
     svm_c: float = Field(gt=0.0)
+
+    def splits_by_mode(self, modes=None) -> dict[str, int]:
+        """Mode (default: ``modes``) → splits: ``splits`` at random, ``held_out_splits`` (default ``splits``) otherwise."""
+        held_out = self.splits if self.held_out_splits is None else self.held_out_splits
+        return {mode: self.splits if mode == "random" else held_out for mode in (modes or self.modes)}
 
 
 class AffordanceParams(ProtocolParams):
@@ -309,6 +315,11 @@ class SimParams(_Section):
     success_rise_m: float = Field(gt=0.0)
     min_width_m: NonNeg
     pour_deg: float
+    shake_m: NonNeg
+    shake_hz: float = Field(gt=0.0)
+    shake_s: NonNeg
+    store_tilt_deg: NonNeg
+    hold_drift_m: float = Field(gt=0.0)
     object_mass_kg: float = Field(gt=0.0)
     table_friction: NonNeg
     pieces: int = Field(ge=1, le=64)
@@ -338,6 +349,43 @@ class GraspPlanningParams(_Section):
     mcap_top: int = Field(ge=1, le=1000)  # ranked grasps per task written to the MCAP beside each capture
     synthesis: SynthesisParams
     sim: SimParams
+
+
+class CgplvmRouteParams(_Section):
+    """CGPLVM on the projected Gram matrix (thesis §5.c.3)."""
+
+    dims: int = Field(ge=2, le=200)
+    inducing_per_cluster: int = Field(ge=1, le=20)
+    beta: float = Field(gt=0.0)
+    n_restarts: int = Field(ge=1, le=20)
+    max_iter: int = Field(ge=1)
+
+
+class PrototypeParams(_Section):
+    """The ``prototypes`` stage: prototypical grasps by eq. 45–46 with kPCA + normalized cuts and with CGPLVM (§5.a–5.d)."""
+
+    seed: int = Field(ge=0)
+    workers: int = Field(ge=1, le=64)
+    test_size: float = Field(gt=0.0, lt=1.0)  # share of objects held out for the generalisation test
+    demo_sample: int = Field(ge=0)  # demonstrations lift-tested for the training set
+    max_grasps: int = Field(ge=10)
+    box_points: int = Field(ge=8)
+    sigma_m: float = Field(gt=0.0)
+    grid_spacing_m: float = Field(gt=0.0)
+    rotations: int = Field(ge=1, le=72)
+    translations_m: list[float] = Field(min_length=1)
+    power: float = Field(gt=0.0)
+    sigma_k: float = Field(gt=0.0)
+    clusters: list[Annotated[int, Field(ge=2, le=50)]] = Field(min_length=1)
+    kpca_components: int = Field(ge=2, le=100)
+    cgplvm: CgplvmRouteParams
+    candidates: int = Field(ge=1)  # synthesized poses the prototypes are fitted at on a held-out object
+
+    @model_validator(mode="after")
+    def _grid(self) -> PrototypeParams:
+        if self.grid_spacing_m > self.sigma_m:
+            raise ValueError(f"grid_spacing_m ({self.grid_spacing_m}) must not exceed sigma_m ({self.sigma_m})")
+        return self
 
 
 class UciParams(_Section):
@@ -409,6 +457,7 @@ class Params(_Section):
     grasp_features: GraspFeatureParams
     tasks: TaskParams
     grasp_planning: GraspPlanningParams
+    prototypes: PrototypeParams
     uci: UciParams
     similarity: SimilarityParams
     uci_clustering: ClusteringParams

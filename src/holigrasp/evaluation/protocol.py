@@ -43,7 +43,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
 from holigrasp.evaluation.linear_svm import SquaredHingeSVC
-from holigrasp.metric.rlmca import RLMCA
+from holigrasp.metric.rlmca import RLMCA, target_neighbours
 from holigrasp.seeding import rng_for
 
 GROUPED_MODES = ("instance", "category")
@@ -118,43 +118,53 @@ def _trainable(y: np.ndarray, k: int) -> bool:
     return len(np.unique(y)) == 2 and np.bincount(y.astype(int)).min() >= k + 1
 
 
-def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, target_groups=None):
+def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, targets=None):
     """Pick a metric-learning setting by pooled out-of-fold ``score``; keep the best fold's transform.
 
     ``make(setting, y)`` builds a pipeline, to be fit on labels ``y``, whose second-to-last step
     has ``components_`` (the transform) and whose last step classifies; folds whose training part is not
-    ``trainable(y)`` are skipped. Ties go to the earlier setting in ``grid``. Returns (index of
+    ``trainable(y)`` are skipped. ``targets(rows)``, optional, gives the target neighbours of a
+    fold's training rows, computed once per fold and passed to every setting's fit (they do not
+    depend on the setting). Ties go to the earlier setting in ``grid``. Returns (index of
     the chosen setting, its pooled score, init) where init is the ``components_`` of the single
     fold model that scored best among the settings with the chosen setting's ``n_components``
-    (the initialisation protocol of §3.d.1), or "random" when no fold could be trained.
+    (the initialisation protocol of §3.d.1; ties to the earlier setting, then the earlier fold),
+    or "random" when no fold could be trained.
     """
-    best_fold = {}  # n_components -> (fold score, components)
-    pooled = []
+    best_fold = {}  # n_components -> (fold score, (setting, fold) order, components)
+    truth = [[] for _ in grid]
+    pred = [[] for _ in grid]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        for setting in grid:
-            truth, pred = [], []
-            for a, b in folds:
-                if not trainable(y[a]):
-                    continue
+        for f, (a, b) in enumerate(folds):
+            if not trainable(y[a]):
+                continue
+            shared = None if targets is None else targets(a)
+            for s, setting in enumerate(grid):
                 model = make(setting, y[a])
-                model.fit(X[a], y[a], **_groups_param(model, target_groups, a))
+                model.fit(X[a], y[a], **({} if shared is None else {f"{model.steps[-2][0]}__targets": shared}))
                 p = model.predict(X[b])
-                truth.append(y[b])
-                pred.append(p)
+                truth[s].append(y[b])
+                pred[s].append(p)
                 fold_score = score(y[b], p)
                 dim = setting.get("n_components")
-                if fold_score > best_fold.get(dim, (-1.0, None))[0]:
-                    best_fold[dim] = (fold_score, model[-2].components_)
-            pooled.append(score(np.concatenate(truth), np.concatenate(pred)) if truth else -1.0)
+                held = best_fold.get(dim)
+                if held is None or fold_score > held[0] or (fold_score == held[0] and (s, f) < held[1]):
+                    best_fold[dim] = (fold_score, (s, f), model[-2].components_)
+    pooled = [score(np.concatenate(t), np.concatenate(p)) if t else -1.0 for t, p in zip(truth, pred, strict=True)]
     chosen = int(np.argmax(pooled))  # first maximum: the earlier setting wins ties
-    init = best_fold.get(grid[chosen].get("n_components"), (None, "random"))[1]
+    init = best_fold.get(grid[chosen].get("n_components"), (None, None, "random"))[2]
     return chosen, float(pooled[chosen]), init
 
 
-def _groups_param(model: Pipeline, target_groups, rows) -> dict:
-    """Fit parameters routing the samples' groups to the transform step (RLMCA's target neighbours)."""
-    return {} if target_groups is None else {f"{model.steps[-2][0]}__groups": target_groups[rows]}
+def fold_targets(X, y, k: int, groups=None):
+    """``rows -> (len(rows), k)`` target neighbours of the standardised rows, as RLMCA's fit would find them.
+
+    The pipelines of :func:`cross_validate_transform` standardise first; the same scaler on the
+    same rows gives the same data, so the targets equal the ones each fit would compute.
+    """
+    return lambda rows: target_neighbours(StandardScaler().fit_transform(X[rows]), y[rows], k,
+                                          None if groups is None else groups[rows])  # fmt: skip
 
 
 def _f1(y_true, y_pred) -> float:
@@ -175,16 +185,16 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
                          f"RLMCA with k={settings.k} needs at least {settings.k + 1} of each")  # fmt: skip
     folds = _folds(yt, gt, settings.cv_folds, seed, grouped)
     grid = [{"c": c, "lam": lam} for c, lam in product(settings.c_grid, settings.lam_grid)]
+    targets = fold_targets(Xt, yt, settings.k, None if target_groups is None else target_groups[train])
     chosen, cv_f1, init = cross_validate_transform(
         lambda s, _: _rlmca(settings, s["c"], s["lam"], "random", settings.max_iter_cv, seed),
-        grid, Xt, yt, folds, _f1, lambda labels: _trainable(labels, settings.k),
-        None if target_groups is None else target_groups[train],
+        grid, Xt, yt, folds, _f1, lambda labels: _trainable(labels, settings.k), targets,
     )  # fmt: skip
     c_best, lam_best = grid[chosen]["c"], grid[chosen]["lam"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         final = _rlmca(settings, c_best, lam_best, init, settings.max_iter, seed)
-        final.fit(Xt, yt, **_groups_param(final, None if target_groups is None else target_groups[train], slice(None)))
+        final.fit(Xt, yt, rlmca__targets=targets(np.arange(len(yt))))
     rlmca = final.named_steps["rlmca"]
     return {
         **_scores(y[test], final.predict(X[test])),
@@ -259,10 +269,10 @@ class SplitJob:
     target_groups: np.ndarray | None = None
 
 
-def split_jobs(stage: str, label: str, X, y, groups_by_mode: dict[str, np.ndarray], n_splits: int, test_size: float,
-               base_seed: int, settings: ProtocolSettings, methods: tuple[str, ...],
+def split_jobs(stage: str, label: str, X, y, groups_by_mode: dict[str, np.ndarray], n_splits: dict[str, int],
+               test_size: float, base_seed: int, settings: ProtocolSettings, methods: tuple[str, ...],
                target_groups: np.ndarray | None = None) -> list[SplitJob]:  # fmt: skip
-    """The jobs of one label: ``n_splits`` per mode in ``groups_by_mode`` (mode → the groups it holds out).
+    """The jobs of one label: ``n_splits[mode]`` per mode in ``groups_by_mode`` (mode → the groups it holds out).
 
     Split seeds come from ``(base_seed, "splits", label, mode)``, fit seeds from
     ``(base_seed, stage, label, mode, split)``. ``target_groups``: see :func:`evaluate_rlmca`.
@@ -270,7 +280,7 @@ def split_jobs(stage: str, label: str, X, y, groups_by_mode: dict[str, np.ndarra
     jobs = []
     for mode, groups in groups_by_mode.items():
         seed = int(rng_for(base_seed, "splits", label, mode).integers(2**31))
-        for index, (train, test) in enumerate(splits(y, groups, mode, n_splits, test_size, seed)):
+        for index, (train, test) in enumerate(splits(y, groups, mode, n_splits[mode], test_size, seed)):
             fit_seed = int(rng_for(base_seed, stage, label, mode, str(index)).integers(2**31))
             jobs.append(SplitJob(X, y, groups, label, mode, index, train, test, settings, fit_seed, methods,
                                  target_groups))  # fmt: skip

@@ -37,7 +37,7 @@ from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.evaluation.protocol import cross_validate_transform
+from holigrasp.evaluation.protocol import cross_validate_transform, fold_targets
 from holigrasp.metric.lmnn import LMNN
 from holigrasp.metric.rlmca import RLMCA
 
@@ -87,12 +87,14 @@ def _lmca(settings: UciSettings, seed: int, balanced: bool, init="random", max_i
 
 def _fit_selected(X, y, folds, grid, settings: UciSettings, seed: int, balanced: bool, score) -> tuple[Pipeline, dict]:
     """Cross-validate over ``grid`` with the cheap fits, then fit the chosen setting from the best fold's L."""
+    targets = fold_targets(X, y, settings.k)
     chosen, _, init = cross_validate_transform(
-        _lmca(settings, seed, balanced), grid, X, y, folds, score, _trainable(settings.k)
+        _lmca(settings, seed, balanced), grid, X, y, folds, score, _trainable(settings.k), targets
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        return _lmca(settings, seed, balanced, init, settings.max_iter)(grid[chosen], y).fit(X, y), grid[chosen]
+        final = _lmca(settings, seed, balanced, init, settings.max_iter)(grid[chosen], y)
+        return final.fit(X, y, metric__targets=targets(np.arange(len(y)))), grid[chosen]
 
 
 def pair_scale(y: np.ndarray, k: int) -> float:

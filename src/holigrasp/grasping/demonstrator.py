@@ -209,7 +209,9 @@ def _lift_top(obj, params, rng):
     )
 
 
-def _around(obj, samples, axis, relative, params, rng):
+def around(obj: ObservedObject, samples: np.ndarray, axis: np.ndarray, relative: float, params: DemonstrateParams,
+           rng: np.random.Generator) -> Grasps | None:  # fmt: skip
+    """A grasp around ``axis`` at ``relative`` (0–1) of the ``samples``' extent along it, from the side, or None."""
     centre = _at_relative(samples, axis, relative)
     approaches = _across(axis, obj, centre, params, rng)
     return place(obj, centre, approaches[0], np.cross(axis, approaches[0]), params, rng) if approaches else None
@@ -217,13 +219,13 @@ def _around(obj, samples, axis, relative, params, rng):
 
 def _squeeze(obj, params, rng):
     body = obj.surface[obj.surface_roles == "body"]
-    return None if len(body) < 3 else _around(obj, body, principal_axes(body)[0], rng.uniform(0.3, 0.7), params, rng)
+    return None if len(body) < 3 else around(obj, body, principal_axes(body)[0], rng.uniform(0.3, 0.7), params, rng)
 
 
 def _hand_over(obj, params, rng):
     relative = rng.uniform(0.04, 0.18)
     relative = relative if rng.random() < 0.5 else 1.0 - relative
-    return _around(obj, obj.surface, principal_axes(obj.surface)[0], relative, params, rng)
+    return around(obj, obj.surface, principal_axes(obj.surface)[0], relative, params, rng)
 
 
 def _pouring(obj, params, rng):
@@ -232,7 +234,7 @@ def _pouring(obj, params, rng):
     body = obj.surface[obj.surface_roles == "body"]
     if len(body) < 3:
         return None
-    return _around(obj, body, obj.up, rng.uniform(0.15, 0.55), params, rng)
+    return around(obj, body, obj.up, rng.uniform(0.15, 0.55), params, rng)
 
 
 def _pick_up(obj, params, rng):

@@ -52,6 +52,23 @@ def part_role(name: str, template: str) -> str:
     return "body"
 
 
+SHAPE_CLASSES = ("cylinder", "box", "sphere", "thin", "flat")
+_SHAPE_OF = {  # (template, part) -> the local shape a gripper meets there; the template's default below
+    ("vessel", "handle"): "thin", ("vessel", "spout"): "thin", ("vessel", "lid"): "cylinder",
+    ("bottle", "head"): "box", ("cuboid", "cap"): "cylinder", ("tube", "cap"): "cylinder",
+    ("utensil", "handle"): "thin", ("utensil", "blade"): "flat", ("utensil", "head"): "flat",
+    ("tool", "handle"): "thin", ("tool", "shaft"): "thin", ("tool", "head"): "box", ("tool", "bristles"): "box",
+    ("toy", "wheels"): "cylinder", ("toy", "body"): "box", ("toy", "cabin"): "box",
+}  # fmt: skip
+_TEMPLATE_SHAPE = {"vessel": "cylinder", "bottle": "cylinder", "cuboid": "box", "tube": "cylinder", "utensil": "flat",
+                   "tool": "box", "ball": "sphere", "toy": "sphere", "hook": "thin"}  # fmt: skip
+
+
+def shape_class(name: str, template: str) -> str:
+    """The primitive a part is locally (:data:`SHAPE_CLASSES`): what a gripper closing on it meets."""
+    return _SHAPE_OF.get((template, name), _TEMPLATE_SHAPE.get(template, "box"))
+
+
 def pose_matrix(position: np.ndarray, quaternion_xyzw: np.ndarray) -> np.ndarray:
     """(4, 4) rigid transform from a position and an xyzw quaternion."""
     pose = np.eye(4)

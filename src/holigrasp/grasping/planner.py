@@ -248,8 +248,9 @@ def held_out_models(features, demos, groups: dict[str, list[str]], transforms: P
                 raise PlanningError(f"{transforms}: no transform {key} (the tasks stage's modes must include instance "
                                     f"and its splits exceed {split})")  # fmt: skip
             X, y, objects, _, labelled = task_problem(features, demos, task, columns)
-            job = split_jobs("tasks", task, X, y, {"instance": objects}, tasks_params.splits, tasks_params.test_size,
-                             tasks_params.seed, settings_from(tasks_params), ("rlmca",), target_groups=objects)[split]  # fmt: skip
+            job = split_jobs("tasks", task, X, y, {"instance": objects}, tasks_params.splits_by_mode(["instance"]),
+                             tasks_params.test_size, tasks_params.seed, settings_from(tasks_params), ("rlmca",),
+                             target_groups=objects)[split]  # fmt: skip
             try:
                 models[task] = TaskModel.from_training(task, groups, X[job.train], y[job.train], npz[key],
                                                        tasks_params.k)  # fmt: skip

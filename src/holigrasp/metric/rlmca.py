@@ -253,6 +253,20 @@ def nonzero_columns(components: np.ndarray, zero_tol: float) -> np.ndarray:
     return magnitudes >= zero_tol * top if top > 0 else np.zeros_like(magnitudes, bool)
 
 
+def _checked_targets(targets, y_idx: np.ndarray, k: int) -> np.ndarray:
+    """``targets`` as an (N, k) int array; ValueError unless each row lists k other points of its own class."""
+    targets = np.asarray(targets)
+    n = len(y_idx)
+    if targets.shape != (n, k) or not np.issubdtype(targets.dtype, np.integer):
+        raise ValueError(f"targets must be an ({n}, {k}) integer array; got {targets.dtype} {targets.shape}")
+    if targets.min() < 0 or targets.max() >= n:
+        raise ValueError(f"targets index outside 0 … {n - 1}")
+    rows = np.arange(n)[:, None]
+    if (targets == rows).any() or (y_idx[targets] != y_idx[:, None]).any():
+        raise ValueError("every target neighbour must be another point of the same class")
+    return targets
+
+
 class LinearTransformMixin:
     """``transform``, ``column_magnitudes`` and ``nonzero_columns`` of a fitted linear map ``components_`` (d × D)."""
 
@@ -341,7 +355,7 @@ class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
         return rng.standard_normal((d, dim)) / np.sqrt(dim)
 
     @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, groups=None):
+    def fit(self, X, y, groups=None, targets=None):
         """Learn L from (N, D) data X and labels y.
 
         ``groups`` (N,), optional: the object each sample belongs to. Target neighbours are
@@ -349,17 +363,25 @@ class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
         grasps of one object are near-duplicates in the input space, and targets among them
         would teach the metric to recognise objects rather than what the label means. The
         thesis takes the nearest same-class points whatever their object (``groups=None``).
+
+        ``targets`` (N, k) int, optional: the target neighbours already found (what
+        :func:`target_neighbours` gives on this X, y and groups), so that fits of several
+        settings on the same data find them once; each must be another point of the same class.
         """
         X, y = validate_data(self, X, y, ensure_min_samples=2, dtype=np.float64)
         if groups is not None and len(groups) != len(y):
             raise ValueError(f"groups has {len(groups)} entries for {len(y)} samples")
+        if groups is not None and targets is not None:
+            raise ValueError("give groups or precomputed targets, not both")
         n, dim = X.shape
         d = dim if self.n_components is None else self.n_components
         if d > dim:
             raise ValueError(f"n_components ({d}) cannot be greater than the number of features ({dim})")
         classes, y_idx, counts = neighbour_classes(y, self.k, "RLMCA")
         rng = check_random_state(self.random_state)
-        targets = target_neighbours(X, y_idx, self.k, groups)
+        targets = (
+            target_neighbours(X, y_idx, self.k, groups) if targets is None else _checked_targets(targets, y_idx, self.k)
+        )
         weights = (n / counts[y_idx]) if self.balanced else np.ones(n)
         L0 = self._initial(X, d, rng)
         smooth = (X, targets, y_idx, weights, float(self.c), 0.0, d, self.loss)

@@ -112,7 +112,7 @@ class ParallelGripper:
             childFrameOrientation=Rotation.from_matrix(base[:3, :3]).as_quat().tolist(),
         )
         self.tcp = tcp_pose.copy()
-        self._hold(self.tcp)
+        self.hold(self.tcp)
         for joint in (0, 1):
             self.client.resetJointState(self.body, joint, 0.5 * width)
         self.set_width(width)
@@ -124,7 +124,8 @@ class ParallelGripper:
         base[:3, 3] = tcp_pose[:3, 3] - TCP_Z * tcp_pose[:3, 2]
         return base
 
-    def _hold(self, tcp_pose: np.ndarray) -> None:
+    def hold(self, tcp_pose: np.ndarray) -> None:
+        """Set the constraint that holds the hand to the palm pose of ``tcp_pose`` (no stepping)."""
         base = self._base_pose(tcp_pose)
         self.client.changeConstraint(self.constraint, jointChildPivot=base[:3, 3].tolist(),
                                      jointChildFrameOrientation=Rotation.from_matrix(base[:3, :3]).as_quat().tolist(),
@@ -165,7 +166,7 @@ class ParallelGripper:
         for k in range(1, steps + 1):
             t = k / steps
             self.tcp = pose_matrix(start[:3, 3] + t * (goal[:3, 3] - start[:3, 3]), slerp(t).as_matrix())
-            self._hold(self.tcp)
+            self.hold(self.tcp)
             self.world.settle(substeps)
             if any(self.contacts()):
                 touched = True
