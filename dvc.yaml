@@ -311,6 +311,43 @@ stages:
       - data/metrics/prototypes.json:
           cache: false
 
+  transfer:
+    cmd: >-
+      python stages/transfer.py --params params.yaml --captures data/raw/captures.parquet
+      --objects data/raw/objects.parquet --clouds data/interim/clouds
+      --prototypes data/prototypes/prototypes.parquet --results data/transfer/results.parquet
+      --frames data/transfer/frames.mcap --metrics data/metrics/transfer.json --no-progress
+    deps:
+      - stages/transfer.py
+      - stages/_common.py
+      - src/holigrasp/grasping
+      - src/holigrasp/features
+      - src/holigrasp/sim
+      - src/holigrasp/catalogue
+      - src/holigrasp/perception/clouds.py
+      - src/holigrasp/io
+      - src/holigrasp/camera.py
+      - src/holigrasp/affordances.py
+      - src/holigrasp/params.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/parallel.py
+      - data/raw/captures.parquet
+      - data/raw/captures
+      - data/raw/objects.parquet
+      - data/interim/clouds
+      - data/prototypes/prototypes.parquet
+    params:
+      - transfer
+      - demonstrate
+      - grasp_planning.synthesis
+      - grasp_planning.sim
+    outs:
+      - data/transfer/results.parquet
+      - data/transfer/frames.mcap
+    metrics:
+      - data/metrics/transfer.json:
+          cache: false
+
   uci_metric:
     cmd: >-
       python stages/uci_metric.py --params params.yaml
@@ -442,6 +479,8 @@ stages:
       --planning-metrics data/metrics/grasp_planning.json
       --prototypes data/prototypes/prototypes.parquet --prototype-latent data/prototypes/latent.parquet
       --prototypes-metrics data/metrics/prototypes.json
+      --transfer-results data/transfer/results.parquet --transfer-frames data/transfer/frames.mcap
+      --transfer-metrics data/metrics/transfer.json
       --clustering-results data/uci_clustering/results.parquet --clustering-latent data/uci_clustering/latent.parquet
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
@@ -491,6 +530,9 @@ stages:
       - data/prototypes/prototypes.parquet
       - data/prototypes/latent.parquet
       - data/metrics/prototypes.json
+      - data/transfer/results.parquet
+      - data/transfer/frames.mcap
+      - data/metrics/transfer.json
     params:
       - report
       - demonstrate

@@ -239,6 +239,30 @@ prototypes:
     n_restarts: 2
     max_iter: 300
   candidates: 200           # synthesized poses each prototype is fitted at on a held-out object
+transfer:
+  seed: 47                  # the demonstrator's scatter, candidate poses, the Monte-Carlo samples
+  workers: 2                # processes over captures; the output does not depend on it
+  thesis_cells:             # Table 0.44's "Dem." cells, by catalogue category (fig. 0.43's objects)
+    potato_box: [store]
+    cuboid_shaker: [store, pour, shake]
+    salt_shaker: [shake]
+    cleaning_spray: [pour]
+  templates: [bottle, cuboid, vessel]  # categories of these templates with a main axis join the full matrix
+  min_axis_ratio: 1.1       # a main axis: first principal spread of the cloud >= 1.1 x the second (potato box: 1.2)
+  upright_deg: 10.0         # standing: the main axis within 10 deg of vertical
+  captures_per_category: 2  # standing captures of each category demonstrated on and transferred to
+  position_noise: 0.02      # the person's scatter of the relative grasp position (sd)
+  teleop_position_noise_m: 0.002  # the thesis teleoperated the gripper: placement jitter (per axis) ...
+  teleop_approach_noise_deg: 3.0  # ... and approach jitter, smaller than a hand demonstration's
+  prototype_method: detry   # the prototypes stage's gripper prototypes used (detry or cgplvm) ...
+  prototype_clusters: 5     # ... and how many
+  sigma_m: 0.005            # surface densities (eq. 54): isotropic Gaussian on position, m
+  kappa: 10.0               # ... and two antipodal von Mises-Fisher kernels on the normal
+  samples: 2000             # M of eq. 58: Monte-Carlo samples from the object's density
+  candidates: 300           # poses (synthesized grasp frames) the constraints are evaluated at
+  prune: 1.0e-3             # f_t below 0.1 % of its largest value: the pose is discarded before f_g (5.k.3)
+  image_width: 320          # fig. 0.45's renders from the capture's camera, pixels
+
 uci:
   seed: 17                  # splits, the class kept in the one-vs-rest check, initial transforms
   workers: 2                # processes over (dataset, split); the output does not depend on it

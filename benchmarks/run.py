@@ -17,11 +17,22 @@ import bench_features  # noqa: E402
 import bench_gplvm  # noqa: E402
 import bench_grasping  # noqa: E402
 import bench_metric  # noqa: E402
+import bench_prototypes  # noqa: E402
+import bench_transfer  # noqa: E402
 import bench_uci  # noqa: E402
 
 import bench_render  # noqa: E402
 
-BENCHMARKS = [bench_render, bench_features, bench_metric, bench_uci, bench_gplvm, bench_grasping]
+BENCHMARKS = [
+    bench_render,
+    bench_features,
+    bench_metric,
+    bench_uci,
+    bench_gplvm,
+    bench_grasping,
+    bench_prototypes,
+    bench_transfer,
+]
 
 
 def _fmt(value: object) -> str:

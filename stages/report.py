@@ -22,6 +22,7 @@ from holigrasp.report.planning_section import add_planning_section
 from holigrasp.report.prototypes_section import add_prototypes_section
 from holigrasp.report.similarity_section import add_similarity_section
 from holigrasp.report.tasks_section import add_demonstrations_section, add_tasks_section
+from holigrasp.report.transfer_section import add_transfer_section
 from holigrasp.report.uci_section import add_uci_section
 
 
@@ -53,6 +54,9 @@ def main() -> None:
     parser.add_argument("--prototypes", type=Path, required=True, help="data/prototypes/prototypes.parquet")
     parser.add_argument("--prototype-latent", type=Path, required=True, help="data/prototypes/latent.parquet")
     parser.add_argument("--prototypes-metrics", type=Path, required=True, help="data/metrics/prototypes.json")
+    parser.add_argument("--transfer-results", type=Path, required=True, help="data/transfer/results.parquet")
+    parser.add_argument("--transfer-frames", type=Path, required=True, help="data/transfer/frames.mcap")
+    parser.add_argument("--transfer-metrics", type=Path, required=True, help="data/metrics/transfer.json")
     parser.add_argument("--clustering-results", type=Path, required=True, help="data/uci_clustering/results.parquet")
     parser.add_argument("--clustering-latent", type=Path, required=True, help="data/uci_clustering/latent.parquet")
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
@@ -80,6 +84,7 @@ def main() -> None:
     add_planning_section(report, args.planned, args.planning_metrics, args.planned_mcap, args.lift_frames,
                          args.captures, args.clouds)  # fmt: skip
     add_prototypes_section(report, args.prototypes, args.prototype_latent, args.prototypes_metrics)
+    add_transfer_section(report, args.transfer_results, args.transfer_metrics, args.transfer_frames)
     add_uci_section(report, args.uci_results)
     add_clustering_section(report, args.clustering_results, args.clustering_latent)
     report.write(args.html, args.markdown)

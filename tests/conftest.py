@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from holigrasp.catalogue.catalogue import DEFAULT_CATALOGUE, load_catalogue
 from holigrasp.params import load_params
@@ -172,3 +173,40 @@ def prototypes_args(rendered: Path, segmented: Path, demonstrated: Path, planned
         "--latent", out / "latent.parquet", "--fitted", out / "fitted.parquet", "--metrics", out / "prototypes.json",
         "--no-progress",
     ]  # fmt: skip
+
+
+SCENE = ["salt_shaker", "cuboid_shaker", "water_bottle"]  # the transfer scene: params.test.yaml's thesis_cells
+
+
+def scene_profile(path, **transfer_changes):
+    """The tiny profile rendering the scene (seed 13 stands every object up in its first view)."""
+    raw = yaml.safe_load(TEST_PARAMS.read_text())
+    raw["render"].update(categories=SCENE, views_per_instance=2, seed=13)
+    raw["transfer"].update(transfer_changes)
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+@pytest.fixture(scope="session")
+def scene(tmp_path_factory):
+    """Three main-axis objects standing on the table, rendered and segmented."""
+    out = tmp_path_factory.mktemp("transfer_scene")
+    params = scene_profile(out / "params.yaml")
+    run_stage("render.py", *render_args(params, out))
+    run_stage("segment.py", *segment_args(params, out, out))
+    return out
+
+
+def transfer_args(scene, prototypes, out, params=None):
+    return ["--params", params or scene / "params.yaml", "--captures", scene / "captures.parquet",
+            "--objects", scene / "objects.parquet", "--clouds", scene / "clouds",
+            "--prototypes", prototypes / "prototypes.parquet", "--results", out / "results.parquet",
+            "--frames", out / "frames.mcap", "--metrics", out / "transfer.json", "--no-progress"]  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def transferred(scene, prototyped, tmp_path_factory):
+    """The ``transfer`` stage on the scene with the tiny profile's prototypes."""
+    out = tmp_path_factory.mktemp("transferred")
+    run_stage("transfer.py", *transfer_args(scene, prototyped, out))
+    return out

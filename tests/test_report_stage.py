@@ -103,7 +103,7 @@ def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
 
 
 def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,
-                                   prototyped, tmp_path):  # fmt: skip
+                                   prototyped, transferred, tmp_path):  # fmt: skip
     reports = tmp_path / "reports"
     results = affordance_results(tmp_path / "results.parquet")
     uci = uci_results(tmp_path / "uci.parquet")
@@ -125,6 +125,8 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "--lift-frames", grasp_planned / "lift_frames.mcap", "--planning-metrics", grasp_planned / "grasp_planning.json",
         "--prototypes", prototyped / "prototypes.parquet", "--prototype-latent", prototyped / "latent.parquet",
         "--prototypes-metrics", prototyped / "prototypes.json",
+        "--transfer-results", transferred / "results.parquet", "--transfer-frames", transferred / "frames.mcap",
+        "--transfer-metrics", transferred / "transfer.json",
         "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
     )  # fmt: skip
     html = (reports / "index.html").read_text()
@@ -144,6 +146,8 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "task_kl",
         "planned_grasps",
         "prototypes_2",
+        "transfer_matrix",
+        "transfer_frames",
     }
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
@@ -159,6 +163,7 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
     assert "### Table 0.11, 70/30 splits holding out whole object categories" in markdown
     assert "| HandleGrasp (5,9) |" in markdown and "thesis Table 0.12" in markdown
     assert "## Planning task grasps for new objects" in markdown and "| ours (kNN filter + eq. 51) |" in markdown
+    assert "## Holistic transfer" in markdown and "| salt_shaker | Per. " in markdown
 
 
 def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
@@ -168,6 +173,7 @@ def test_report_refuses_figures_away_from_the_html(rendered, tmp_path):
         "--similarity-metrics", "x", "--demos", "x", "--demonstrate-metrics", "x", "--task-results", "x",
         "--task-similarity-metrics", "x", "--planned", "x", "--planned-mcap", "x", "--lift-frames", "x",
         "--planning-metrics", "x", "--prototypes", "x", "--prototype-latent", "x", "--prototypes-metrics", "x",
+        "--transfer-results", "x", "--transfer-frames", "x", "--transfer-metrics", "x",
         "--clustering-results", "x", "--clustering-latent", "x", "--html", tmp_path / "a" / "index.html",
         "--markdown", tmp_path / "a" / "report.md", "--figures", tmp_path / "b" / "figures", check=False,
     )  # fmt: skip

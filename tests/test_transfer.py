@@ -7,11 +7,16 @@ import pytest
 from scipy.integrate import quad
 from scipy.spatial.transform import Rotation
 
+from holigrasp.grasping.axis_demonstrator import intended_position
+from holigrasp.grasping.grasps import Grasps
 from holigrasp.grasping.transfer import (
     TASK_SIGMA,
     MainAxisError,
     SurfaceDensity,
     TaskConstraint,
+    choose,
+    extent_along,
+    grasp_frames,
     gripper_constraint,
     log_vmf_normaliser,
     main_axis,
@@ -96,9 +101,65 @@ def test_a_sphere_has_no_main_axis_and_a_bottle_has_one():
     sphere = rng.normal(size=(2000, 3))
     sphere /= np.linalg.norm(sphere, axis=1, keepdims=True)
     with pytest.raises(MainAxisError, match="no clear main axis"):
-        main_axis(0.05 * sphere, min_ratio=1.2)
+        main_axis(0.05 * sphere, min_ratio=1.1)
     theta, z = rng.uniform(0, 2 * np.pi, 2000), rng.uniform(0, 0.2, 2000)
     bottle = np.stack([0.03 * np.cos(theta), 0.03 * np.sin(theta), z], 1)
     axis, lo, hi = main_axis(bottle, min_ratio=1.2)
     np.testing.assert_allclose(axis, [0, 0, 1], atol=0.02)
     assert relative_position(bottle, np.array([[0.0, 0.0, 0.05]]), 1.2)[0] == pytest.approx(0.25, abs=0.01)
+
+
+def test_a_boxs_extent_along_the_axis_is_the_side_lying_along_it():
+    """Box (width 5, depth 3, height 2 cm): a side grasp has its height along the vertical, a top grasp its depth."""
+    side = Grasps(np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]),
+                  np.array([[0.05, 0.03, 0.02]]))  # fmt: skip
+    top = Grasps(np.zeros((1, 3)), np.array([[0.0, 0.0, -1.0]]), np.array([[1.0, 0.0, 0.0]]),
+                 np.array([[0.05, 0.03, 0.02]]))  # fmt: skip
+    up = np.array([0.0, 0.0, 1.0])
+    assert extent_along(side, up)[0] == pytest.approx(0.02)
+    assert extent_along(top, up)[0] == pytest.approx(0.03)
+    tilted = np.array([0.0, np.sin(0.3), np.cos(0.3)])  # the side grasp's height and width both project
+    assert extent_along(side, tilted)[0] == pytest.approx(0.02 * np.cos(0.3) + 0.05 * np.sin(0.3))
+
+
+def ring_prototype(radius: float, rng: np.random.Generator, count: int = 200) -> SurfaceDensity:
+    """A half ring of the given radius about the frame's x axis, normals pointing out (a cylinder's side)."""
+    theta = rng.uniform(0, np.pi, count)
+    points = np.stack([rng.uniform(-0.01, 0.01, count), radius * np.cos(theta), radius * np.sin(theta)], 1)
+    return SurfaceDensity(points, np.stack([np.zeros(count), np.cos(theta), np.sin(theta)], 1), 0.003, 10.0)
+
+
+def test_choose_finds_the_prototype_and_pose_that_fit_and_pruning_only_skips_work():
+    """The object is the 2 cm prototype's cloud at candidate 3's frame; a 4 cm prototype fits it worse."""
+    rng = np.random.default_rng(4)
+    prototypes = [ring_prototype(0.04, rng), ring_prototype(0.02, rng)]
+    centres = np.stack([np.linspace(-0.2, 0.2, 8), np.zeros(8), np.zeros(8)], 1)
+    candidates = Grasps(centres, np.tile([0.0, 0.0, 1.0], (8, 1)), np.tile([0.0, 1.0, 0.0], (8, 1)),
+                        np.tile([0.05, 0.03, 0.02], (8, 1)))  # fmt: skip
+    frames = grasp_frames(candidates)
+    p = prototypes[1]
+    obj = SurfaceDensity(p.points @ frames[3, :3, :3].T + frames[3, :3, 3], p.normals @ frames[3, :3, :3].T, 0.003,
+                         10.0)  # fmt: skip
+    samples = obj.sample(3000, rng)
+    anywhere = choose(None, prototypes, frames, samples, prune=1e-3)
+    assert (anywhere.prototype, anywhere.candidate, anywhere.evaluated) == (1, 3, 16)
+    task = TaskConstraint(np.array([0.45]), np.array([1.0]))  # candidate positions 0, 1/7, ..., 1: peak near 3
+    values = task(np.linspace(0.0, 1.0, 8))
+    pruned = choose(values, prototypes, frames, samples, prune=0.05)
+    assert (pruned.prototype, pruned.candidate) == (1, 3)
+    assert pruned.evaluated == 2 * int((values >= 0.05 * values.max()).sum()) < 16
+    full = choose(values, prototypes, frames, samples, prune=0.0)
+    assert (full.prototype, full.candidate, full.score) == (pruned.prototype, pruned.candidate, pruned.score)
+
+
+def test_the_persons_rule_reproduces_table_0_44_at_the_catalogue_heights():
+    """All twelve values of the thesis's table (held-out ones in parentheses included), within 6 points."""
+    heights = {"potato": ("box", 0.163), "salt cuboid": ("box", 0.089), "salt cylinder": ("cylinder", 0.093),
+               "cleaning": ("cylinder", 0.276)}  # fmt: skip
+    thesis = {"potato": (0.21, 0.80, 0.51), "salt cuboid": (0.28, 0.69, 0.45), "salt cylinder": (0.29, 0.66, 0.46),
+              "cleaning": (0.20, 0.64, 0.44)}  # fmt: skip
+    for name, (family, height) in heights.items():
+        for task, value in zip(("store", "pour", "shake"), thesis[name], strict=True):
+            assert intended_position(task, family, height) == pytest.approx(value, abs=0.06), (name, task)
+    with pytest.raises(ValueError, match="not one of store, pour, shake"):
+        intended_position("stir", "box", 0.1)

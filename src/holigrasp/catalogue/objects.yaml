@@ -254,7 +254,8 @@ categories:
     template: bottle
     instances: 1
     poses: {upright: 1.0}
-    shape: {radius: [0.04, 0.045], body_height: [0.16, 0.19], shoulder_height: 0.03, neck_radius: 0.016,
+    # a real spray bottle is about 7 cm across: the thesis robot (and an 8 cm Panda hand) grasps its body
+    shape: {radius: [0.034, 0.037], body_height: [0.16, 0.19], shoulder_height: 0.03, neck_radius: 0.016,
             neck_height: 0.02, cap_height: [0.055, 0.065], head: trigger, taper: 0.1}
     parts:
       body: {material: plastic, palette: [yellow, lime, pink]}

@@ -211,10 +211,22 @@ def _lift_top(obj, params, rng):
 
 def around(obj: ObservedObject, samples: np.ndarray, axis: np.ndarray, relative: float, params: DemonstrateParams,
            rng: np.random.Generator) -> Grasps | None:  # fmt: skip
-    """A grasp around ``axis`` at ``relative`` (0–1) of the ``samples``' extent along it, from the side, or None."""
+    """A grasp around ``axis`` at ``relative`` (0–1) of the ``samples``' extent along it, from the side, or None.
+
+    Centred on the cross-section, unless the section is deeper along the approach than twice the
+    box's depth (a wide box seen edge-on): then, as a person would, at its near edge, the fingertips
+    one box depth past the near face.
+    """
     centre = _at_relative(samples, axis, relative)
     approaches = _across(axis, obj, centre, params, rng)
-    return place(obj, centre, approaches[0], np.cross(axis, approaches[0]), params, rng) if approaches else None
+    if not approaches:
+        return None
+    approach = approaches[0]
+    depth, height = _size(params, rng)
+    section = samples[np.abs((samples - centre) @ _unit(axis)) <= 0.01] @ approach
+    tips_at = float(section.min()) + depth if len(section) and np.ptp(section) > 2 * depth else None
+    box = _box(obj, centre, approach, np.cross(axis, approach), depth, height, params, tips_at)
+    return None if box is None else _perturbed(obj, box, params, rng)
 
 
 def _squeeze(obj, params, rng):
