@@ -308,3 +308,14 @@ report:
   contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
   painted_captures: 6         # captures whose points are painted by feature words
   seed: 7                     # which captures the report samples
+
+parallel:                   # where the stages' fan-outs run; outputs do not depend on it (no stage tracks it)
+  scheduler: null           # null: local processes; local: a Dask LocalCluster; or tcp://host:8786
+
+retrain:                    # the Prefect flow pipelines/retrain.py (make serve)
+  inbox: data/inbox         # new *.mcap recordings (named in an inbox labels.yaml) and demonstration files
+  quarantine: data/quarantine  # rejected files, each with <name>.reason.txt
+  settle_s: 10              # a file is taken only once unchanged this long (a copy in progress waits)
+  history: data/retrain/history.json  # successful runs: flow run, experiment name, time
+  cron: "0 2 * * *"         # the deployment's schedule: nightly at 02:00
+  timezone: UTC

@@ -13,7 +13,8 @@ from holigrasp.catalogue.catalogue import CatalogueError
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.ingest import IngestError
 from holigrasp.io.mcap_capture import McapInputError
-from holigrasp.params import ParamsError
+from holigrasp.parallel import configure
+from holigrasp.params import Params, ParamsError, load_params
 
 
 class StageError(RuntimeError):
@@ -31,6 +32,13 @@ def run_stage(name: str, main: Callable[[], None]) -> None:
     except INPUT_ERRORS as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         sys.exit(2)
+
+
+def stage_params(path: Path) -> Params:
+    """``params.yaml`` validated, with its ``parallel`` section made the executor of the stage's fan-outs."""
+    params = load_params(path)
+    configure(params.parallel)
+    return params
 
 
 def write_json(path: Path, data: dict) -> None:

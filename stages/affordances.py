@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from _protocol import run_protocol
 from holigrasp.affordances import AFFORDANCES, column_name
 from holigrasp.evaluation.protocol import settings_from, split_jobs, summary
@@ -23,7 +23,6 @@ from holigrasp.features.stack import read_feature_groups
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.schemas import AFFORDANCE_RESULTS as RESULTS
 from holigrasp.io.tables import write_table
-from holigrasp.params import load_params
 
 log = logging.getLogger(__name__)
 METHODS = ("rlmca", "knn", "svm")
@@ -42,7 +41,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).affordances
+    params = stage_params(args.params).affordances
     features = pd.read_parquet(args.features)
     columns = [c for cols in read_feature_groups(args.features).values() for c in cols]
     labels = pd.read_parquet(args.objects).set_index("object_id")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.grasping.demonstrator import demonstrate
 from holigrasp.grasping.demos import (
     DEMOS,
@@ -36,7 +36,7 @@ from holigrasp.io.atomic import atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import DemonstrateParams, load_params
+from holigrasp.params import DemonstrateParams
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.seeding import rng_for
 
@@ -147,7 +147,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    all_params = load_params(args.params)
+    all_params = stage_params(args.params)
     params = all_params.demonstrate
     ok = set(pd.read_parquet(args.quality).query("status == 'ok'").capture_id)
     captures = pd.read_parquet(args.captures)

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.catalogue.catalogue import MATERIALS, load_catalogue
 from holigrasp.features.codebook import fit_codebook
 from holigrasp.features.material import MaterialClassifier, train_material_classifier
@@ -27,7 +27,7 @@ from holigrasp.io.atomic import atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import FeatureParams, load_params
+from holigrasp.params import FeatureParams
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.seeding import rng_for
 
@@ -84,7 +84,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).features
+    params = stage_params(args.params).features
     catalogue = load_catalogue(args.catalogue)
     captures = pd.read_parquet(args.captures)
     ok = set(pd.read_parquet(args.quality).query("status == 'ok'").capture_id)

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.features.grasp import grasp_feature_groups, grasp_vectors
 from holigrasp.features.stack import Cloud, read_feature_groups
 from holigrasp.grasping.demos import grasps_of
@@ -24,7 +24,6 @@ from holigrasp.grasping.grasps import box_masks
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import load_params
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.seeding import rng_for
 
@@ -65,7 +64,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    all_params = load_params(args.params)
+    all_params = stage_params(args.params)
     own = all_params.grasp_features
     params = all_params.features.model_copy(
         update={"ransac_iterations": own.ransac_iterations, "ransac_max_points": own.ransac_max_points}

@@ -27,7 +27,7 @@ import pandas as pd
 import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.features.stack import Cloud, read_feature_groups
 from holigrasp.grasping.baselines import antipodal_scores
 from holigrasp.grasping.demos import grasps_of
@@ -45,7 +45,7 @@ from holigrasp.io.mcap_capture import write_messages
 from holigrasp.io.ros2 import image_message, point_cloud_message, pose_array_message
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import DemonstrateParams, FeatureParams, GraspPlanningParams, load_params
+from holigrasp.params import DemonstrateParams, FeatureParams, GraspPlanningParams
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.seeding import rng_for
 
@@ -222,7 +222,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params)
+    params = stage_params(args.params)
     gp = params.grasp_planning
     boxes = params.grasp_features
     params_for_jobs = PlanningParams(params.grasp_planning, params.demonstrate, params.features.model_copy(

@@ -24,7 +24,7 @@ import pandas as pd
 import pyarrow as pa
 from sklearn.metrics import adjusted_mutual_info_score
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.grasping.baselines import antipodal_scores
 from holigrasp.grasping.demos import BOX, grasps_of
 from holigrasp.grasping.execution import CapturedObject, lift_settings
@@ -45,7 +45,6 @@ from holigrasp.grasping.synthesis import SynthesisError, settings_from, synthesi
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import load_params
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.seeding import rng_for
 
@@ -179,7 +178,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params)
+    params = stage_params(args.params)
     pp = params.prototypes
     captures = pd.read_parquet(args.captures).set_index("capture_id", drop=False)
     objects = pd.read_parquet(args.objects).set_index("object_id", drop=False)

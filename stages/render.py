@@ -14,14 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from _common import run_stage, write_json
+from _common import run_stage, stage_params, write_json
 from holigrasp.affordances import AFFORDANCES, column_name
 from holigrasp.catalogue.catalogue import load_catalogue
 from holigrasp.io import schemas
 from holigrasp.io.atomic import atomic_directory, atomic_path
 from holigrasp.io.ingest import ingest_recordings
 from holigrasp.io.tables import write_table
-from holigrasp.params import load_params
 from holigrasp.sim.dataset import render_dataset
 
 log = logging.getLogger(__name__)
@@ -53,7 +52,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args()
 
-    params = load_params(args.params).render
+    params = stage_params(args.params).render
     catalogue = load_catalogue(args.catalogue)
     prefix = os.path.relpath(args.mcap_dir, args.captures.parent)
     with (

@@ -17,12 +17,12 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.io.atomic import atomic_directory, atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import SegmentParams, load_params
+from holigrasp.params import SegmentParams
 from holigrasp.perception.clouds import write_cloud
 from holigrasp.perception.segmentation import REASONS, SegmentationFailure, mask_iou, segment_object
 from holigrasp.seeding import rng_for
@@ -92,7 +92,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).segment
+    params = stage_params(args.params).segment
     rows = pd.read_parquet(args.captures).to_dict("records")
     with (
         atomic_directory(args.clouds) as clouds_tmp,

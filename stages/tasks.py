@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from _protocol import run_protocol
 from holigrasp.evaluation.protocol import settings_from, split_jobs, summary
 from holigrasp.features.stack import read_feature_groups
@@ -24,7 +24,6 @@ from holigrasp.grasping.tasks import TASKS, task_problem
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.schemas import TASK_RESULTS
 from holigrasp.io.tables import write_table
-from holigrasp.params import load_params
 
 log = logging.getLogger(__name__)
 METHODS = ("rlmca", "knn", "svm", "random")
@@ -50,7 +49,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).tasks
+    params = stage_params(args.params).tasks
     features = pd.read_parquet(args.features)
     columns = [c for cols in read_feature_groups(args.features).values() for c in cols]
     demos = pd.read_parquet(args.demos).set_index("grasp_id")

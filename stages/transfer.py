@@ -34,7 +34,7 @@ import pandas as pd
 import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.grasping.axis_demonstrator import demonstrate_on_axis
 from holigrasp.grasping.demos import pose_columns
 from holigrasp.grasping.execution import CapturedObject, camera_view, lift_settings
@@ -61,7 +61,6 @@ from holigrasp.io.mcap_capture import write_messages
 from holigrasp.io.ros2 import image_message
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import load_params
 from holigrasp.perception.clouds import cloud_path, read_cloud
 from holigrasp.seeding import rng_for
 
@@ -312,7 +311,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params)
+    params = stage_params(args.params)
     tp = params.transfer
     captures = pd.read_parquet(args.captures)
     objects = pd.read_parquet(args.objects).set_index("object_id", drop=False)

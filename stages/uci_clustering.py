@@ -21,7 +21,7 @@ import pandas as pd
 from sklearn.model_selection import StratifiedShuffleSplit
 from sklearn.preprocessing import StandardScaler
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.datasets.uci import DatasetError, load
 from holigrasp.gplvm.cgplvm import CGPLVM
 from holigrasp.gplvm.protocol import (
@@ -36,7 +36,7 @@ from holigrasp.gplvm.protocol import (
 )
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import ClusteringParams, load_params
+from holigrasp.params import ClusteringParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -89,7 +89,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).uci_clustering
+    params = stage_params(args.params).uci_clustering
     data, jobs = {}, []
     for dataset in params.datasets:
         try:

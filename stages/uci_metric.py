@@ -18,13 +18,13 @@ import numpy as np
 import pandas as pd
 from sklearn.model_selection import StratifiedShuffleSplit
 
-from _common import StageError, run_stage, write_json
+from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.datasets.uci import DatasetError, load
 from holigrasp.evaluation.uci_protocol import BALANCING, METHODS, UciSettings, evaluate_balancing, evaluate_methods
 from holigrasp.io.schemas import UCI_RESULTS
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import UciParams, load_params
+from holigrasp.params import UciParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -87,7 +87,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = load_params(args.params).uci
+    params = stage_params(args.params).uci
     jobs = []
     for dataset in params.datasets:
         try:

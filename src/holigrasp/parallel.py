@@ -1,10 +1,17 @@
-"""Deterministic parallel map over independent items (captures), with a progress bar.
+"""Deterministic parallel map over independent items (captures, splits, lift tests), with a progress bar.
 
-Results come back in input order whatever the number of workers; every item draws its
-randomness from its own seed (:mod:`holigrasp.seeding`), so outputs do not depend on it.
-Workers are started with ``spawn``, not ``fork``: JAX (the GP-LVM) and open3d run thread
-pools that a forked child inherits in an undefined state (JAX warns that this deadlocks, and
-it does).
+Results come back in input order whatever runs them; every item draws its randomness from its
+own seed (:mod:`holigrasp.seeding`), so outputs depend neither on the number of workers nor on
+the executor. Two executors:
+
+* local processes (the default), started with ``spawn``, not ``fork``: JAX (the GP-LVM) and
+  open3d run thread pools that a forked child inherits in an undefined state (JAX warns that
+  this deadlocks, and it does);
+* a Dask distributed cluster (``parallel.scheduler`` in ``params.yaml``, set for a stage by
+  :func:`configure`): ``local`` starts a ``LocalCluster`` of ``workers`` single-threaded worker
+  processes for the call, an address (``tcp://host:8786``) uses a running scheduler, whose workers
+  must have holigrasp installed and see the same data paths (a shared file system). Functions are
+  shipped by cloudpickle, so those defined in a stage script travel by value.
 """
 
 from __future__ import annotations
@@ -18,8 +25,12 @@ from typing import TypeVar
 from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
+from holigrasp.params import ParallelParams
+
 T = TypeVar("T")
 R = TypeVar("R")
+
+_scheduler: str | None = None  # set by configure(): None (local processes), "local" or a Dask address
 
 
 def _single_threaded_worker() -> None:
@@ -28,11 +39,42 @@ def _single_threaded_worker() -> None:
     threadpool_limits(1)
 
 
-def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: str, progress: bool = True) -> list[R]:
-    """``[fn(job) for job in jobs]`` in ``workers`` processes (in this process when ``workers`` is 1)."""
+def configure(settings: ParallelParams) -> None:
+    """Make ``settings.scheduler`` the executor of the :func:`parallel_map` calls that follow (one per stage)."""
+    global _scheduler
+    _scheduler = settings.scheduler
+
+
+def _dask_map(fn: Callable[[T], R], jobs: list[T], workers: int, scheduler: str, bar: tqdm) -> list[R]:
+    """``fn`` over ``jobs`` on a Dask cluster (a ``LocalCluster`` of ``workers`` when ``scheduler`` is ``local``)."""
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=max(workers, 1), threads_per_worker=1, processes=True,
+                               dashboard_address=None)  # fmt: skip
+    try:
+        with Client(cluster if cluster is not None else scheduler) as client:
+            client.run(_single_threaded_worker)
+            futures = client.map(fn, jobs, pure=False)
+            for _ in as_completed(futures):
+                bar.update()
+            return client.gather(futures)
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: str, progress: bool = True,
+                 scheduler: str | None = None) -> list[R]:  # fmt: skip
+    """``[fn(job) for job in jobs]`` in ``workers`` processes (in this process when ``workers`` is 1), or on the
+    Dask cluster ``scheduler`` names (default: the one :func:`configure` set)."""
     jobs = list(jobs)
+    scheduler = scheduler or _scheduler
     bar = tqdm(total=len(jobs), desc=desc, unit="item", disable=not progress)
-    if workers <= 1:
+    if scheduler and jobs:
+        results = _dask_map(fn, jobs, workers, scheduler, bar)
+    elif workers <= 1:
         results = []
         for job in jobs:
             results.append(fn(job))

@@ -469,6 +469,35 @@ class ReportParams(_Section):
     seed: int = Field(ge=0)
 
 
+class ParallelParams(_Section):
+    """Where the fan-outs of :func:`holigrasp.parallel.parallel_map` run (not a dependency of any stage).
+
+    scheduler: ``None`` for local processes (each stage's ``workers``), ``"local"`` for a Dask
+    ``LocalCluster`` of ``workers`` single-threaded processes, or a Dask scheduler address
+    (``tcp://host:8786``). The outputs are the same whichever runs them.
+    """
+
+    scheduler: str | None = Field(default=None, pattern=r"^(local|(tcp|tls|ws|wss|inproc|ucx)://\S+)$")
+
+
+class RetrainParams(_Section):
+    """The Prefect ``retrain`` flow (``pipelines/retrain.py``): the inbox it takes new data from, its schedule.
+
+    inbox: folder new recordings (``*.mcap``, named in an inbox ``labels.yaml``) and demonstration
+    files (``*.parquet`` / ``*.csv``) are dropped into; quarantine: where rejected ones go, each with
+    a ``<name>.reason.txt``; settle_s: a file is taken only when unchanged for this long (a copy in
+    progress is left for the next run); history: the record of successful runs (JSON); cron: the
+    deployment's schedule (default nightly at 02:00); timezone: the schedule's.
+    """
+
+    inbox: str = Field(min_length=1)
+    quarantine: str = Field(min_length=1)
+    settle_s: float = Field(ge=0.0, le=3600.0)
+    history: str = Field(min_length=1)
+    cron: str = Field(pattern=r"^\S+( \S+){4}$")
+    timezone: str = Field(min_length=1)
+
+
 class Params(_Section):
     """All of ``params.yaml``."""
 
@@ -486,6 +515,8 @@ class Params(_Section):
     similarity: SimilarityParams
     uci_clustering: ClusteringParams
     report: ReportParams
+    parallel: ParallelParams = ParallelParams()
+    retrain: RetrainParams | None = None
 
 
 class ParamsError(ValueError):
