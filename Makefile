@@ -8,7 +8,7 @@ DEBIAN_LIBS := libusb-1.0-0 libgl1 libgomp1
 export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export PYTHONHASHSEED := 0
 
-.PHONY: setup system-libs repro test bench report lint clean
+.PHONY: setup system-libs repro test bench report serve lint clean
 
 setup: $(STAMP)
 
@@ -42,9 +42,13 @@ bench: system-libs $(STAMP)
 report: system-libs $(STAMP)
 	dvc repro report
 
+# The retrain flow as a nightly deployment (retrain.cron); a local Prefect server unless PREFECT_API_URL is set.
+serve: system-libs $(STAMP)
+	PREFECT_HOME=$${PREFECT_HOME:-$(CURDIR)/.prefect} PREFECT_SERVER_ANALYTICS_ENABLED=false $(PY) pipelines/serve.py
+
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src stages tests benchmarks
-	$(VENV)/bin/ruff format --check src stages tests benchmarks
+	$(VENV)/bin/ruff check src stages tests benchmarks pipelines
+	$(VENV)/bin/ruff format --check src stages tests benchmarks pipelines
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -482,11 +482,13 @@ stages:
       --transfer-results data/transfer/results.parquet --transfer-frames data/transfer/frames.mcap
       --transfer-metrics data/metrics/transfer.json
       --clustering-results data/uci_clustering/results.parquet --clustering-latent data/uci_clustering/latent.parquet
+      --changes data/retrain/changes.json
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
       - stages/report.py
       - stages/_common.py
       - src/holigrasp/report
+      - src/holigrasp/retraining/publish.py
       - src/holigrasp/io
       - src/holigrasp/affordances.py
       - src/holigrasp/features/colour.py

@@ -18,6 +18,7 @@ import bench_gplvm  # noqa: E402
 import bench_grasping  # noqa: E402
 import bench_metric  # noqa: E402
 import bench_prototypes  # noqa: E402
+import bench_retrain  # noqa: E402
 import bench_transfer  # noqa: E402
 import bench_uci  # noqa: E402
 
@@ -32,6 +33,7 @@ BENCHMARKS = [
     bench_grasping,
     bench_prototypes,
     bench_transfer,
+    bench_retrain,
 ]
 
 

@@ -14,6 +14,7 @@ from holigrasp.affordances import THESIS_TABLE_0_10
 from holigrasp.grasping.tasks import THESIS_TABLE_0_12
 from holigrasp.params import load_params
 from holigrasp.report.affordance_section import add_affordance_section
+from holigrasp.report.changes_box import add_changes_box
 from holigrasp.report.clustering_section import add_clustering_section
 from holigrasp.report.dataset_section import add_dataset_section
 from holigrasp.report.document import Report
@@ -59,6 +60,8 @@ def main() -> None:
     parser.add_argument("--transfer-metrics", type=Path, required=True, help="data/metrics/transfer.json")
     parser.add_argument("--clustering-results", type=Path, required=True, help="data/uci_clustering/results.parquet")
     parser.add_argument("--clustering-latent", type=Path, required=True, help="data/uci_clustering/latent.parquet")
+    parser.add_argument("--changes", type=Path, default=None,
+                        help="optional: the retrain flow's metrics diff (data/retrain/changes.json), shown first")  # fmt: skip
     parser.add_argument("--html", type=Path, required=True, help="output: report HTML")
     parser.add_argument("--markdown", type=Path, required=True, help="output: report Markdown")
     parser.add_argument("--figures", type=Path, required=True, help="output: figures directory (beside the HTML)")
@@ -69,6 +72,7 @@ def main() -> None:
     all_params = load_params(args.params)
     params = all_params.report
     report = Report("holigrasp report", args.figures)
+    add_changes_box(report, args.changes)
     add_dataset_section(report, args.objects, args.captures, params.contact_sheet_captures, params.seed)
     add_segmentation_section(report, args.quality)
     add_features_section(report, args.features, args.point_words, args.features_metrics, args.clouds, args.captures,

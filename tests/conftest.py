@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,9 @@ from holigrasp.catalogue.catalogue import DEFAULT_CATALOGUE, load_catalogue
 from holigrasp.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]
+# Prefect (pipelines/): a private home for its settings and database, no analytics
+os.environ.setdefault("PREFECT_HOME", tempfile.mkdtemp(prefix="holigrasp-prefect-"))
+os.environ["PREFECT_SERVER_ANALYTICS_ENABLED"] = "false"
 TEST_PARAMS = ROOT / "params.test.yaml"
 
 

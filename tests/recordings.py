@@ -69,3 +69,12 @@ def synthetic_frame(width: int = 32, height: int = 24, seed: int = 0) -> tuple[n
     depth = (np.round(np.linspace(0.5, 1.5, width * height).reshape(height, width) * 1000) / 1000).astype(np.float32)
     depth[0, :3] = 0.0  # a few missing measurements
     return rgb, depth, Intrinsics(width, height, 30.0, 30.0, width / 2 - 0.5, height / 2 - 1.0)
+
+
+def recording(path: Path, truncate: bool = False) -> Path:
+    """A two-frame recording of :func:`synthetic_frame` in the canonical topics, or its first half (truncated)."""
+    rgb, depth, intrinsics = synthetic_frame()
+    write_recording(path, [(0, rgb, depth), (10_000_000_000, rgb, depth)], intrinsics)
+    if truncate:
+        path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    return path

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 
 import numpy as np
@@ -113,6 +114,9 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
                        featurised / "point_words.parquet", tmp_path)  # fmt: skip
     tasks = task_results(tmp_path / "tasks.parquet")
     clustering_results, clustering_latent = clustering_outputs(tmp_path)
+    changes = tmp_path / "changes.json"
+    changes.write_text(json.dumps({"since": "gentle-otter", "since_finished": "2026-12-13T02:00:00+00:00",
+                                   "rows": [["data/metrics/affordances.json", "rlmca.f1", 0.81, 0.83, 0.02]]}))  # fmt: skip
     run_stage(
         "report.py", "--params", TEST_PARAMS, "--objects", rendered / "objects.parquet",
         "--captures", rendered / "captures.parquet", "--quality", segmented / "segment_quality.parquet",
@@ -128,8 +132,13 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "--transfer-results", transferred / "results.parquet", "--transfer-frames", transferred / "frames.mcap",
         "--transfer-metrics", transferred / "transfer.json",
         "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
+        "--changes", changes,
     )  # fmt: skip
     html = (reports / "index.html").read_text()
+    links, anchors = re.findall(r"href='#([^']+)'", html), re.findall(r" id='([^']+)'", html)
+    assert len(links) > 20 and links == anchors  # every contents entry lands on its heading, in order
+    assert "<aside class='box'><b>What changed since the last run.</b> 1 metrics changed since retraining run" in html
+    assert "<td>rlmca.f1</td><td>0.81</td><td>0.83</td>" in html
     sources = re.findall(r"<img src='([^']+)'", html)
     expected = {
         "contact_sheet",
@@ -152,6 +161,7 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
     assert expected <= {s.removeprefix("figures/").removesuffix(".png") for s in sources}
     assert all((reports / s).is_file() for s in sources)
     markdown = (reports / "report.md").read_text()
+    assert "- [Segmentation](#segmentation)" in markdown and "  - [Table 0.9, random 70/30 splits" in markdown
     assert all(f"| {a} |" in markdown for a in AFFORDANCES)
     assert "| fpfh_3cm |" in markdown and "## Segmentation" in markdown
     assert "### Table 0.9, random 70/30 splits" in markdown and "### Table 0.9, 70/30 splits holding out" in markdown
