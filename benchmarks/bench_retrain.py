@@ -45,6 +45,10 @@ def _dvc_noop() -> None:
 def run() -> dict:
     if not (DATA / "features" / "objects.parquet").exists():
         raise SystemExit("data/features/objects.parquet is missing: run `make repro` before `make bench`")
+    inbox = ROOT / yaml.safe_load((ROOT / "params.yaml").read_text(encoding="utf-8"))["retrain"]["inbox"]
+    if inbox.is_dir() and any(p.is_file() for p in inbox.iterdir()):
+        raise SystemExit(f"{inbox} holds files: the benchmark's dry run of the flow would take them in")
+    _dvc_noop()  # the flow's dry run must find nothing to rerun
     scratch = Path(tempfile.mkdtemp(prefix="holigrasp-bench-retrain-"))
     raw = yaml.safe_load((ROOT / "params.yaml").read_text(encoding="utf-8"))
     raw["affordances"].update(modes=["random"], splits=4, workers=2)

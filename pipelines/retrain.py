@@ -70,7 +70,7 @@ def dvc_stage(root: str, stage: str) -> dict:
     return asdict(run)
 
 
-@task(name="dvc-status")
+@task(name="dvc-status", retries=2, retry_delay_seconds=5, retry_condition_fn=_io_failure)
 def stale(root: str) -> list[str]:
     return sorted(stale_stages(Path(root)))
 
@@ -111,7 +111,8 @@ def retrain(root: str = str(ROOT), targets: list[str] | None = None, save_experi
     failed: dict[str, str] = {}
     blocked: dict[str, str] = {}
     changes = None
-    for stage in stage_order(graph, targets):
+    order = stage_order(graph, targets)
+    for stage in order:
         stopped = sorted(u for u in nx.ancestors(graph, stage) if u in failed or u in blocked)
         if stopped:
             blocked[stage] = stopped[0]
@@ -130,8 +131,12 @@ def retrain(root: str = str(ROOT), targets: list[str] | None = None, save_experi
     if failed:
         skipped = f"; not run: {', '.join(sorted(blocked))}" if blocked else ""
         raise RuntimeError("; ".join(failed.values()) + skipped)
+    left = sorted(set(stale(root)) & set(order))
+    if left:
+        raise RuntimeError(f"after the run dvc status still calls {', '.join(left)} changed")
     publish(root, changes or diff_metrics(root), intake_report, runs)
-    entry = record(root, flow_run.name or "manual", runs) if save_experiment else None
+    name = f"{flow_run.name or 'manual'}-{(flow_run.id or 'local')[:8]}"
+    entry = record(root, name, runs) if save_experiment else None
     return {"intake": intake_report, "stages": runs, "record": entry}
 
 

@@ -1,10 +1,12 @@
 """``make serve``: the ``retrain`` flow as a deployment on its cron schedule (``retrain.cron`` in ``params.yaml``).
 
+One flow run at a time (``global_limit=1``): a run that would overlap a long one waits for it.
 With ``PREFECT_API_URL`` unset, a local Prefect server is started first (``prefect server start`` on
 127.0.0.1:4200, its database under ``PREFECT_HOME``, default ``.prefect/`` in the project) and
 stopped when serving ends (Ctrl-C). With ``PREFECT_API_URL`` set (an existing server, or Prefect
 Cloud after ``prefect cloud login``) the deployment registers there and this process runs its
-scheduled flow runs.
+scheduled flow runs. (Set it in the environment: a ``prefect cloud login`` profile lives in the
+default home, which the private ``PREFECT_HOME`` here hides; ``PREFECT_API_KEY`` too for Cloud.)
 """
 
 from __future__ import annotations
@@ -53,7 +55,7 @@ def main() -> None:
     settings = IntakeSettings.load(ROOT / "params.yaml").retrain
     try:
         retrain.serve(name="nightly", schedule=Cron(settings.cron, timezone=settings.timezone),
-                      parameters={"root": str(ROOT)}, tags=["holigrasp"])  # fmt: skip
+                      parameters={"root": str(ROOT)}, tags=["holigrasp"], global_limit=1)  # fmt: skip
     finally:
         if server is not None:
             server.terminate()

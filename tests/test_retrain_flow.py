@@ -109,7 +109,7 @@ def test_retrain_takes_new_data_reruns_what_changed_publishes_and_records(projec
     assert set(artifacts) == {"retrain-summary", "retrain-headline"}
     summary = artifacts["retrain-summary"].data
     assert "First recorded run" in summary and "lab_mug.mcap" in summary and "lab_broken.mcap" in summary
-    assert "Ran: render." in summary
+    assert "Ran: render." in summary and "render.source is 'sim'" in summary
     headline = artifacts["retrain-headline"].data
     assert "segmentation IoU" in headline
 
@@ -127,7 +127,7 @@ def test_retrain_with_a_failing_stage_fails_names_it_and_keeps_earlier_artifacts
     params = yaml.safe_load((project / "params.yaml").read_text())
     params["segment"]["seed"] = -1
     (project / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    before = {part: digest(project / "data" / part) for part in ("raw", "interim", "features")}
+    before = {part: digest(project / "data" / part) for part in ("raw", "interim", "features", "metrics")}
     lock = (project / "dvc.lock").read_text()
     state = retrain(root=str(project), return_state=True)
     assert state.is_failed()

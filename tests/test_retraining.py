@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from holigrasp.grasping.demos import POSE_COLUMNS, TASK_COLUMNS
-from holigrasp.retraining.dvc_runs import _stage_message, experiment_name, needs_dvc, stage_graph, stage_order
+from holigrasp.retraining.dvc_runs import _stage_message, dvc_ran, experiment_name, needs_dvc, stage_graph, stage_order
 from holigrasp.retraining.inbox import IntakeSettings, intake
 from holigrasp.retraining.publish import headline, neighbour_table
 
@@ -48,12 +48,16 @@ def test_intake_takes_a_good_recording_and_quarantines_a_truncated_one(project, 
     recording(inbox / "broken.mcap", truncate=True)
     recording(inbox / "nameless.mcap")
     (inbox / "labels.yaml").write_text(yaml.safe_dump({"kitchen_mug.mcap": {"category": "mug"},
-                                                      "broken.mcap": {"category": "mug"}}))  # fmt: skip
+                                                      "broken.mcap": {"category": "mug"},
+                                                      "still_copying.mcap": {"category": "bowl"}}))  # fmt: skip
+    recording(inbox / "still_copying.mcap.part")
     report = intake(root, settings, catalogue)
     assert report.accepted == ["kitchen_mug.mcap"]
-    assert set(report.quarantined) == {"broken.mcap", "nameless.mcap"}
+    assert set(report.quarantined) == {"broken.mcap"}
     assert "truncated or corrupt" in report.quarantined["broken.mcap"]
-    assert "no entry" in report.quarantined["nameless.mcap"]
+    assert str(inbox / "broken.mcap") in report.quarantined["broken.mcap"]  # named where the user put it
+    assert sorted(report.waiting) == ["nameless.mcap (no entry in labels.yaml yet)", "still_copying.mcap.part"]
+    assert report.notes and "render.source is 'sim'" in report.notes[0]
     taken = root / settings.mcap.directory / "kitchen_mug.mcap"
     assert taken.is_file() and not (inbox / "kitchen_mug.mcap").exists()
     assert yaml.safe_load((root / settings.mcap.labels).read_text()) == {
@@ -61,8 +65,16 @@ def test_intake_takes_a_good_recording_and_quarantines_a_truncated_one(project, 
     }
     jail = root / settings.retrain.quarantine
     assert "truncated or corrupt" in (jail / "broken.mcap.reason.txt").read_text()
-    assert (jail / "broken.mcap").is_file() and list(inbox.iterdir()) == []
+    assert (jail / "broken.mcap").is_file()
+    assert sorted(p.name for p in inbox.iterdir() if p.is_file()) == ["labels.yaml", "nameless.mcap",
+                                                                      "still_copying.mcap.part"]  # fmt: skip
+    assert yaml.safe_load((inbox / "labels.yaml").read_text()) == {
+        "still_copying.mcap": {"category": "bowl", "object_id": "still_copying"}
+    }
     assert not list((root / settings.mcap.directory).glob(".*"))  # no temporary left behind
+    (inbox / "still_copying.mcap.part").rename(inbox / "still_copying.mcap")  # the copy completes
+    assert intake(root, settings, catalogue).accepted == ["still_copying.mcap"]
+    assert not (inbox / "labels.yaml").exists()
 
 
 def test_intake_leaves_files_being_written(project, catalogue):
@@ -74,8 +86,7 @@ def test_intake_leaves_files_being_written(project, catalogue):
     old = recording(inbox / "old.mcap")
     os.utime(old, (time.time() - 120, time.time() - 120))
     report = intake(root, settings, catalogue)
-    assert sorted(report.waiting) == ["copying.mcap.part", "fresh.mcap"]
-    assert report.quarantined == {"old.mcap": report.quarantined["old.mcap"]}  # settled, but has no label
+    assert sorted(report.waiting) == ["copying.mcap.part", "fresh.mcap", "old.mcap (no entry in labels.yaml yet)"]
     assert (inbox / "fresh.mcap").is_file() and (inbox / "copying.mcap.part").is_file()
 
 
@@ -117,6 +128,9 @@ def test_stage_message_prefers_the_stage_own_error():
     assert _stage_message("segment", output) == "segment: error: params.yaml: segment.seed = -1: must be >= 0"
     assert _stage_message("render", "noise\nERROR: boom\n") == "ERROR: boom"
     assert experiment_name("gentle-otter 12/3") == "retrain-gentle-otter-12-3"
+    assert not dvc_ran("render", "Stage 'render' didn't change, skipping\n")
+    assert dvc_ran("render", "Stage 'render' is cached - skipping run, checking out outputs\n")
+    assert dvc_ran("render", "Running stage 'render':\n> python stages/render.py\n")
 
 
 def test_headline_reads_what_exists(tmp_path):

@@ -21,14 +21,17 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import asdict, dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
 import networkx as nx
+import yaml
 
 from holigrasp.io.atomic import atomic_path
 
@@ -90,7 +93,8 @@ def stale_stages(root: Path) -> set[str]:
     """The stages ``dvc status`` reports as changed now (deps, params, command or outputs), by name."""
     result = dvc(root, "status", "--json")
     if result.returncode != 0:
-        raise RuntimeError(f"dvc status: {(result.stdout + result.stderr).strip()}")
+        output = (result.stdout + result.stderr).strip()
+        raise (DvcBusy if any(marker in output for marker in BUSY) else RuntimeError)(f"dvc status: {output}")
     return {name.rsplit(":", 1)[-1] for name in json.loads(result.stdout or "{}")}
 
 
@@ -110,18 +114,47 @@ def _stage_message(stage: str, output: str) -> str:
     return " ".join(errors) if errors else " ".join(lines[-5:])
 
 
+def uncached_outputs(root: Path, stage: str) -> list[Path]:
+    """The stage's outputs declared ``cache: false`` in ``dvc.yaml`` (its metrics): not in the cache, so a failed
+    run's deletion of them cannot be undone by ``dvc checkout``."""
+    spec = yaml.safe_load((root / "dvc.yaml").read_text(encoding="utf-8"))["stages"][stage]
+    paths = []
+    for kind in ("outs", "metrics", "plots"):
+        for entry in spec.get(kind, []):
+            if isinstance(entry, dict):
+                paths += [root / path for path, options in entry.items() if (options or {}).get("cache") is False]
+    return paths
+
+
 def run_stage(root: Path, stage: str) -> StageRun:
-    """``dvc repro --single-item <stage>``; on failure restore its outputs from the cache and raise :class:`StageFailed`."""
+    """``dvc repro --single-item <stage>``; on failure put its outputs back as they were and raise :class:`StageFailed`.
+
+    DVC deletes a stage's outputs before running it: the cached ones come back with ``dvc checkout``
+    (as ``dvc.lock`` records them), the ``cache: false`` ones (metrics) from a copy taken here first.
+    Whether it ran: :func:`dvc_ran`.
+    """
     started = time.perf_counter()
-    result = dvc(root, "repro", "--single-item", stage)
-    output = result.stdout + result.stderr
-    if result.returncode != 0:
-        if any(marker in output for marker in BUSY):
-            raise DvcBusy(f"dvc repro {stage}: {_stage_message(stage, output)}")
-        dvc(root, "checkout", "--force", stage)  # outputs as dvc.lock records them (a first run has none)
-        raise StageFailed(stage, _stage_message(stage, output))
-    ran = re.search(rf"Running stage '{re.escape(stage)}'", output) is not None
-    return StageRun(stage, ran, round(time.perf_counter() - started, 2))
+    with tempfile.TemporaryDirectory(prefix="holigrasp-keep-") as keep:
+        kept = {path: Path(keep) / str(i) for i, path in enumerate(uncached_outputs(root, stage)) if path.is_file()}
+        for path, copy in kept.items():
+            shutil.copy2(path, copy)
+        result = dvc(root, "repro", "--single-item", stage)
+        output = result.stdout + result.stderr
+        if result.returncode != 0:
+            if any(marker in output for marker in BUSY):
+                raise DvcBusy(f"dvc repro {stage}: {_stage_message(stage, output)}")
+            restored = dvc(root, "checkout", "--force", stage)
+            for path, copy in kept.items():
+                shutil.copy2(copy, path)
+            problem = "" if restored.returncode == 0 else f" (restoring its outputs failed: {restored.stderr.strip()})"
+            raise StageFailed(stage, _stage_message(stage, output) + problem)
+    return StageRun(stage, dvc_ran(stage, output), round(time.perf_counter() - started, 2))
+
+
+def dvc_ran(stage: str, output: str) -> bool:
+    """From ``dvc repro``'s output: whether the stage's outputs may have changed (all but "didn't change, skipping";
+    a run-cache restore, "is cached - skipping run, checking out outputs", counts as a run)."""
+    return f"Stage '{stage}' didn't change" not in output
 
 
 def read_history(path: Path) -> list[dict]:
@@ -154,19 +187,29 @@ def write_changes(root: Path, history_path: Path) -> dict:
 
 
 def experiment_name(flow_run: str) -> str:
-    """A DVC experiment name from a flow run's name (letters, digits, ``-`` and ``_``)."""
+    """A DVC experiment name from a flow run's name and id (letters, digits, ``-`` and ``_``)."""
     return "retrain-" + re.sub(r"[^A-Za-z0-9_-]+", "-", flow_run).strip("-")
 
 
 def record_run(root: Path, history_path: Path, flow_run: str, runs: list[StageRun]) -> dict:
-    """Save the workspace (``dvc.lock``, params, metrics) as experiment ``retrain-<flow run>``; append to the history."""
+    """Save the workspace as experiment ``retrain-<flow run>``; append to the history.
+
+    The experiment holds ``dvc.lock``, params, metrics and ``data/external`` with the files the intake
+    added (``--include-untracked``), so ``dvc exp apply`` restores a run's inputs as well as its
+    outputs (these go into Git: a lab with large recordings would ``dvc add`` its recordings folder).
+    """
     name = experiment_name(flow_run)
-    result = dvc(root, "exp", "save", "--force", "--name", name)
+    result = dvc(root, "exp", "save", "--name", name, "--include-untracked", "data/external")
     if result.returncode != 0:
         raise RuntimeError(f"dvc exp save --name {name}: {(result.stdout + result.stderr).strip()}")
     refs = subprocess.run(["git", "for-each-ref", "--format=%(objectname) %(refname)", "refs/exps"], cwd=root,
                           capture_output=True, text=True, check=True).stdout.split("\n")  # fmt: skip
-    commit = next(line.split()[0] for line in refs if line.endswith(f"/{name}"))
+    matches = [line.split()[0] for line in refs if line.endswith(f"/{name}")]
+    if len(matches) != 1:
+        raise RuntimeError(
+            f"dvc exp save --name {name}: expected one experiment ref of that name, found {len(matches)}"
+        )
+    commit = matches[0]
     entry = {"flow_run": flow_run, "experiment": name, "commit": commit,
              "finished": datetime.now(UTC).isoformat(timespec="seconds"),
              "ran": [r.stage for r in runs if r.ran], "stages": [asdict(r) for r in runs]}  # fmt: skip

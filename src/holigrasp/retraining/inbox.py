@@ -25,6 +25,7 @@ temporary name first and is renamed into place (:func:`holigrasp.io.atomic.atomi
 
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 import time
@@ -45,6 +46,7 @@ from holigrasp.params import McapSourceParams, ParamsError, RetrainParams
 LABELS = "labels.yaml"
 IN_PROGRESS = (".part", ".tmp", ".crdownload", ".partial")
 DEMO_SUFFIXES = (".parquet", ".csv")
+STAGING = ".intake"  # inside the inbox: a settled file is renamed here, checked, then taken or quarantined
 
 
 @dataclass
@@ -54,9 +56,11 @@ class IntakeReport:
     accepted: list[str] = field(default_factory=list)
     quarantined: dict[str, str] = field(default_factory=dict)
     waiting: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     def as_dict(self) -> dict:
-        return {"accepted": self.accepted, "quarantined": self.quarantined, "waiting": self.waiting}
+        return {"accepted": self.accepted, "quarantined": self.quarantined, "waiting": self.waiting,
+                "notes": self.notes}  # fmt: skip
 
 
 def _settled(path: Path, settle_s: float, now: float) -> bool:
@@ -64,6 +68,11 @@ def _settled(path: Path, settle_s: float, now: float) -> bool:
     if path.name.startswith(".") or path.name.lower().endswith(IN_PROGRESS):
         return False
     return now - path.stat().st_mtime >= settle_s
+
+
+def _inbox_name(message: str) -> str:
+    """A message about a staged file, naming it where the user put it (the inbox)."""
+    return message.replace(f"{os.sep}{STAGING}{os.sep}", os.sep)
 
 
 def _copy_in(source: Path, destination: Path) -> None:
@@ -92,6 +101,8 @@ class IntakeSettings:
     retrain: RetrainParams
     mcap: McapSourceParams
     demo_file: str
+    render_source: str = "mcap"
+    demo_source: str = "file"
 
     @classmethod
     def load(cls, path: Path) -> IntakeSettings:
@@ -100,7 +111,8 @@ class IntakeSettings:
             raw = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
             retrain, mcap = raw["retrain"], raw["render"]["mcap"]
             return cls(RetrainParams.model_validate(retrain), McapSourceParams.model_validate(mcap),
-                       str(raw["demonstrate"]["file"]))  # fmt: skip
+                       str(raw["demonstrate"]["file"]), str(raw["render"]["source"]),
+                       str(raw["demonstrate"]["source"]))  # fmt: skip
         except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
             raise ParamsError(f"{path}: the retrain flow needs valid retrain, render.mcap and demonstrate.file: "
                               f"{exc}") from None  # fmt: skip
@@ -143,12 +155,20 @@ def _write_table(frame: pd.DataFrame, path: Path) -> None:
 
 
 def intake(root: Path, settings: IntakeSettings, catalogue: Catalogue, now: float | None = None) -> IntakeReport:
-    """Take every settled file of the inbox into ``data/external/`` or quarantine (module docstring)."""
+    """Take every settled file of the inbox into ``data/external/`` or quarantine (module docstring).
+
+    A settled file is first renamed into the inbox's hidden ``.intake/`` folder, so what is checked is
+    what is taken (a writer still holding the old name cannot change it in between). A recording
+    without a label waits in the inbox for one, reported in ``waiting``; the inbox ``labels.yaml``
+    keeps the entries of recordings not yet arrived.
+    """
     inbox, jail = root / settings.retrain.inbox, root / settings.retrain.quarantine
     report = IntakeReport()
     if not inbox.is_dir():
         return report
     now = time.time() if now is None else now
+    for left in sorted((inbox / STAGING).glob("*")):  # an interrupted intake's files go back to the inbox first
+        os.replace(left, inbox / left.name)
     files = sorted(p for p in inbox.iterdir() if p.is_file())
     ready = [p for p in files if _settled(p, settings.retrain.settle_s, now)]
     report.waiting = [p.name for p in files if p not in ready]
@@ -163,30 +183,52 @@ def intake(root: Path, settings: IntakeSettings, catalogue: Catalogue, now: floa
         except IngestError as exc:
             report.quarantined[LABELS] = str(exc)
             quarantine(labels_file, str(exc), jail)
+    staging = inbox / STAGING
+    staging.mkdir(exist_ok=True)
     new_labels = {}
     for path in (p for p in ready if p.suffix.lower() == ".mcap"):
         label = inbox_labels.get(path.name, known_labels.get(path.name))
+        if label is None:
+            report.waiting.append(f"{path.name} (no entry in {LABELS} yet)")
+            continue
+        staged = staging / path.name
+        os.replace(path, staged)
         try:
-            if label is None:
-                raise IngestError(f"{path}: recording has no entry in {labels_file} or {labels_path}")
             if (recordings_dir / path.name).exists():
                 raise IngestError(f"{path}: a recording of this name is already in {recordings_dir}")
-            check_recording(path, label, mcap, catalogue)
+            check_recording(staged, label, mcap, catalogue)
         except IngestError as exc:
-            report.quarantined[path.name] = str(exc)
-            quarantine(path, str(exc), jail)
+            reason = _inbox_name(str(exc))
+            report.quarantined[path.name] = reason
+            quarantine(staged, reason, jail)
             continue
-        _copy_in(path, recordings_dir / path.name)
+        _copy_in(staged, recordings_dir / path.name)
         new_labels[path.name] = label
         report.accepted.append(path.name)
     if new_labels:
         merged = {**known_labels, **new_labels}
         with atomic_path(labels_path) as tmp:
             tmp.write_text(yaml.safe_dump(dict(sorted(merged.items())), sort_keys=True), encoding="utf-8")
-    if labels_file.exists() and labels_file in ready:
-        labels_file.unlink()  # consumed: its recordings were taken or quarantined with their reasons
+    if inbox_labels and labels_file.exists():
+        done = set(new_labels) | set(report.quarantined)
+        pending = {name: entry for name, entry in inbox_labels.items() if name not in done}
+        if pending:  # recordings named here that have not arrived (or settled): keep their labels
+            with atomic_path(labels_file) as tmp:
+                tmp.write_text(yaml.safe_dump(pending, sort_keys=True), encoding="utf-8")
+        else:
+            labels_file.unlink()
     demos = [p for p in ready if p.suffix.lower() in DEMO_SUFFIXES]
-    _take_demonstrations(demos, root, root / settings.demo_file, jail, report)
+    staged_demos = []
+    for path in demos:
+        os.replace(path, staging / path.name)
+        staged_demos.append(staging / path.name)
+    _take_demonstrations(staged_demos, root, root / settings.demo_file, jail, report)
+    if new_labels and settings.render_source != "mcap":
+        report.notes.append(f"render.source is {settings.render_source!r}: the new recordings are kept in "
+                            f"{mcap.directory} but not learnt from until render.source: mcap")  # fmt: skip
+    if any(name in report.accepted for name in (p.name for p in demos)) and settings.demo_source != "file":
+        report.notes.append(f"demonstrate.source is {settings.demo_source!r}: the new demonstrations are kept in "
+                            f"{settings.demo_file} but not learnt from until demonstrate.source: file")  # fmt: skip
     return report
 
 
@@ -207,8 +249,8 @@ def _take_demonstrations(paths: list[Path], root: Path, target: Path, jail: Path
                 if clash:
                     raise DemoInputError(f"{path}: grasp_id {clash[0]!r} is already in {target}")
         except DemoInputError as exc:
-            report.quarantined[path.name] = str(exc)
-            quarantine(path, str(exc), jail)
+            report.quarantined[path.name] = _inbox_name(str(exc))
+            quarantine(path, report.quarantined[path.name], jail)
             continue
         existing = frame if existing is None else pd.concat([existing, frame], ignore_index=True)
         _write_table(existing, target)

@@ -86,7 +86,8 @@ def summary_markdown(root: Path, changes: dict, intake: dict, ran: list[str], sk
     for name, reason in intake["quarantined"].items():
         parts.append(f"- quarantined `{name}`: {reason}")
     if intake["waiting"]:
-        parts.append(f"Still being written (left for the next run): {', '.join(intake['waiting'])}.")
+        parts.append(f"Left for a later run (being written, or waiting for a label): {', '.join(intake['waiting'])}.")
+    parts += [f"- note: {note}" for note in intake.get("notes", [])]
     parts += [
         "",
         "## Stages",
