@@ -25,7 +25,7 @@ def add_changes_box(report: Report, path: Path | None) -> None:
     changes = json.loads(path.read_text(encoding="utf-8"))
     rows = changes["rows"]
     if changes["since"] is None:
-        report.box(title, "This is the first recorded retraining run: nothing to compare with yet.")
+        report.box(title, "No earlier retraining run is recorded: nothing to compare with yet.")
     elif not rows:
         report.box(title, f"No metric changed since retraining run {changes['since']} ({changes['since_finished']}).")
     else:

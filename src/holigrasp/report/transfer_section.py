@@ -142,9 +142,11 @@ def add_transfer_section(report: Report, results_path: Path, metrics_path: Path,
     timing = metrics["timing"]
     report.text(
         f"Time per inferred grasp (f_t and f_g on the kept poses, {len(results[results.kind == 'inferred'].capture_id.unique())} "
-        f"captures, median): {timing['ms_per_inferred_grasp']} ms; f_g on every feasible pose: "
-        f"{timing['ms_without_pruning']} ms; pruning keeps {metrics['pruning_keeps']} of the feasible (pose, prototype) "
-        "pairs. `make bench` times both on the same samples."
+        f"captures, median): {timing['ms_per_inferred_grasp']} ms; the f_g matrix of every feasible pose that the "
+        f"ablations share (another code path, timed once per capture, so not a measure of the pruning): "
+        f"{timing['ms_without_pruning']} ms. Pruning keeps {metrics['pruning_keeps']} of the feasible (pose, prototype) "
+        "pairs; its speed-up, the same search with and without it on the same samples, interleaved, is in "
+        "BENCHMARKS.md (`make bench`)."
     )
     fig = matrix_figure(results)
     if fig is not None:
