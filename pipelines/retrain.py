@@ -5,7 +5,8 @@
    the reason (:func:`holigrasp.retraining.inbox.intake`);
 2. rerun — one task per DVC stage in ``dvc dag`` order, each ``dvc repro --single-item <stage>``, so
    ``dvc.lock`` and the cache stay right and unchanged stages are skipped (a stage neither stale in
-   the run's first ``dvc status`` nor downstream of one that ran is known unchanged without a call); a task retries only on
+   the run's first ``dvc status`` nor downstream of one that ran is known unchanged: its task
+   records that without calling DVC); a task retries only on
    an I/O failure (DVC's lock held by another ``dvc``, :class:`~holigrasp.retraining.dvc_runs.DvcBusy`);
    a failed stage's downstream stages do not run (independent branches still do), its outputs are
    restored from the cache, and the flow run fails with the stage's message;
@@ -64,8 +65,9 @@ def take_inbox(root: str) -> dict:
 
 @task(name="dvc-stage", task_run_name="dvc repro {stage}", retries=2, retry_delay_seconds=5,
       retry_condition_fn=_io_failure)  # fmt: skip
-def dvc_stage(root: str, stage: str) -> dict:
-    run = run_stage(Path(root), stage)
+def dvc_stage(root: str, stage: str, unchanged: bool = False) -> dict:
+    """The stage through DVC, or, when the run's ``dvc status`` already showed it unchanged, without a call."""
+    run = StageRun(stage, False, 0.0) if unchanged else run_stage(Path(root), stage)
     get_run_logger().info("%s: %s in %.1f s", stage, "ran" if run.ran else "unchanged, skipped", run.seconds)
     return asdict(run)
 
@@ -118,12 +120,10 @@ def retrain(root: str = str(ROOT), targets: list[str] | None = None, save_experi
             blocked[stage] = stopped[0]
             logger.warning("%s: not run, upstream stage %s did not complete", stage, stopped[0])
             continue
-        if not needs_dvc(stage, graph, stale_now, {r["stage"] for r in runs if r["ran"]}):
-            runs.append(asdict(StageRun(stage, False, 0.0)))
-            continue
-        if stage == "report":  # the report's "what changed" box shows the diff this run publishes
+        unchanged = not needs_dvc(stage, graph, stale_now, {r["stage"] for r in runs if r["ran"]})
+        if stage == "report" and not unchanged:  # the report's "what changed" box shows the diff this run publishes
             changes = diff_metrics(root)
-        state = dvc_stage(root, stage, return_state=True)
+        state = dvc_stage(root, stage, unchanged, return_state=True)
         if state.is_completed():
             runs.append(state.result())
         else:
