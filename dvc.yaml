@@ -378,7 +378,7 @@ stages:
       python stages/similarity.py --params params.yaml --kind affordance
       --transforms data/models/affordances/transforms.npz --features data/features/objects.parquet
       --labels data/raw/objects.parquet --point-words data/features/point_words.parquet
-      --kl data/similarity/affordance_kl.parquet --neighbours data/similarity/affordance_neighbours.parquet
+      --kl data/similarity/affordance_kl.parquet --neighbours data/similarity/affordance_neighbours.parquet --variants data/similarity/affordance_neighbour_variants.parquet
       --importance data/similarity/affordance_importance.parquet --weights data/similarity/affordance_weights.parquet
       --painted data/similarity/affordance_painted.parquet --metrics data/metrics/similarity.json
     deps:
@@ -400,6 +400,7 @@ stages:
     outs:
       - data/similarity/affordance_kl.parquet
       - data/similarity/affordance_neighbours.parquet
+      - data/similarity/affordance_neighbour_variants.parquet
       - data/similarity/affordance_importance.parquet
       - data/similarity/affordance_weights.parquet
       - data/similarity/affordance_painted.parquet
@@ -412,7 +413,7 @@ stages:
       python stages/similarity.py --params params.yaml --kind task
       --transforms data/models/tasks/transforms.npz --features data/features/grasps.parquet
       --labels data/raw/demos.parquet --point-words data/features/point_words.parquet
-      --kl data/similarity/task_kl.parquet --neighbours data/similarity/task_neighbours.parquet
+      --kl data/similarity/task_kl.parquet --neighbours data/similarity/task_neighbours.parquet --variants data/similarity/task_neighbour_variants.parquet
       --importance data/similarity/task_importance.parquet --weights data/similarity/task_weights.parquet
       --painted data/similarity/task_painted.parquet --metrics data/metrics/task_similarity.json
     deps:
@@ -434,6 +435,7 @@ stages:
     outs:
       - data/similarity/task_kl.parquet
       - data/similarity/task_neighbours.parquet
+      - data/similarity/task_neighbour_variants.parquet
       - data/similarity/task_importance.parquet
       - data/similarity/task_weights.parquet
       - data/similarity/task_painted.parquet
@@ -512,6 +514,7 @@ stages:
       - data/uci/results.parquet
       - data/similarity/affordance_kl.parquet
       - data/similarity/affordance_neighbours.parquet
+      - data/similarity/affordance_neighbour_variants.parquet
       - data/similarity/affordance_importance.parquet
       - data/similarity/affordance_painted.parquet
       - data/metrics/similarity.json
@@ -522,6 +525,7 @@ stages:
       - data/tasks/results.parquet
       - data/similarity/task_kl.parquet
       - data/similarity/task_neighbours.parquet
+      - data/similarity/task_neighbour_variants.parquet
       - data/similarity/task_importance.parquet
       - data/similarity/task_painted.parquet
       - data/metrics/task_similarity.json

@@ -6,6 +6,10 @@ From the per-split transforms of the ``affordances`` stage (one split mode, ``si
   feature group its share and the KL divergence of its within-group weights to uniform;
 * the KL map: per label, a Gaussian over its magnitude vectors (shrunk covariance), the closed-form
   KL divergence of every ordered pair, and each label's nearest neighbours (smallest KL(a ‖ b));
+* neighbour tables by four divergence variants (:mod:`holigrasp.similarity.neighbours`: the thesis's
+  KL, KL on per-split normalised vectors, its symmetrised form, a pooled covariance), each with its
+  hubness, thesis overlap and split-bootstrap stability; the default table is the variant the rule
+  there picks, the others (the thesis-literal ``kl`` among them) are in ``--variants``;
 * painted parts (eq. 44): point scores for a few positive captures per label.
 
 Labels come from the NPZ keys ``<label>/<mode>/<split>``; ``--kind`` says what they are and where
@@ -32,8 +36,9 @@ from holigrasp.features.stack import read_feature_groups
 from holigrasp.grasping.tasks import TASKS, THESIS_TABLE_0_12, task_column
 from holigrasp.io.tables import write_table
 from holigrasp.seeding import rng_for
-from holigrasp.similarity.gaussian import fit_gaussian, kl_matrix, nearest_neighbours
+from holigrasp.similarity.gaussian import fit_gaussian, nearest_neighbours
 from holigrasp.similarity.importance import column_magnitudes, group_importance, mean_importance
+from holigrasp.similarity.neighbours import VARIANTS, all_divergences, choose_default, hubness, stability
 from holigrasp.similarity.painting import point_scores, point_weights
 
 log = logging.getLogger(__name__)
@@ -63,10 +68,16 @@ PAINTED = pa.schema([("label", pa.string()), ("capture_id", pa.string()), ("poin
                      ("score", pa.float64())])  # fmt: skip
 
 
-def neighbour_schema(n: int) -> pa.Schema:
-    fields = [("label", pa.string())]
+BOOTSTRAP_RESAMPLES = 20  # split bootstraps per variant for the neighbours' stability
+
+
+def neighbour_schema(n: int, variant: bool = False) -> pa.Schema:
+    """label, neighbour_i, kl_i (the divergence of the table's variant), stability_i; and variant if asked."""
+    fields = [("variant", pa.string())] if variant else []
+    fields += [("label", pa.string())]
     for i in range(1, n + 1):
         fields += [(f"neighbour_{i}", pa.string()), (f"kl_{i}", pa.float64())]
+    fields += [(f"stability_{i}", pa.float64()) for i in range(1, n + 1)]
     return pa.schema(fields)
 
 
@@ -116,7 +127,11 @@ def main() -> None:
     )
     parser.add_argument("--point-words", type=Path, required=True, help="data/features/point_words.parquet")
     parser.add_argument("--kl", type=Path, required=True, help="output: ordered pairs and KL (Parquet)")
-    parser.add_argument("--neighbours", type=Path, required=True, help="output: nearest labels (Parquet)")
+    parser.add_argument(
+        "--neighbours", type=Path, required=True, help="output: nearest labels, default variant (Parquet)"
+    )
+    parser.add_argument("--variants", type=Path, required=True,
+                        help="output: nearest labels by every divergence variant, the thesis's among them (Parquet)")  # fmt: skip
     parser.add_argument("--importance", type=Path, required=True, help="output: per-group share and KL (Parquet)")
     parser.add_argument("--weights", type=Path, required=True, help="output: per-column importance (Parquet)")
     parser.add_argument("--painted", type=Path, required=True, help="output: eq. 44 point scores (Parquet)")
@@ -134,9 +149,9 @@ def main() -> None:
     group_of = {c: g for g, cols in groups.items() for c in cols}
     labels = [name for name in names if name in transforms]
 
-    importance, gaussians, importance_rows, weight_rows = {}, {}, [], []
+    importance, gaussians, samples, importance_rows, weight_rows = {}, {}, {}, [], []
     for label in labels:
-        magnitudes = column_magnitudes(transforms[label])
+        magnitudes = samples[label] = column_magnitudes(transforms[label])
         try:
             gaussians[label] = fit_gaussian(magnitudes, params.covariance)
         except ValueError as exc:
@@ -145,11 +160,21 @@ def main() -> None:
         importance_rows += [{"label": label, **row} for row in group_importance(importance[label], group_idx)]
         weight_rows += [{"label": label, "column": c, "group": group_of[c], "weight": float(w)}
                         for c, w in zip(columns, importance[label], strict=True)]  # fmt: skip
-    divergence = kl_matrix(gaussians)
-    try:
-        neighbours = nearest_neighbours(divergence, params.neighbours)
-    except ValueError as exc:
-        raise StageError(str(exc)) from exc
+    if len(labels) < params.neighbours + 1:
+        raise StageError(f"{params.neighbours} neighbours asked for, but only {len(labels) - 1} other labels exist")
+    divergence = all_divergences(samples, params.covariance)
+    tables = {v: nearest_neighbours(divergence[v], params.neighbours) for v in VARIANTS}
+    stable = stability(samples, params.covariance, tables, BOOTSTRAP_RESAMPLES,
+                       rng_for(params.seed, "bootstrap", args.kind))  # fmt: skip
+    summaries = {}
+    for variant in VARIANTS:
+        overlap, hubs = table_overlap(tables[variant], thesis), hubness(tables[variant])
+        summaries[variant] = {"max_k_occurrence": hubs["max_k_occurrence"], "skewness": hubs["skewness"],
+                              "k_occurrence": hubs["k_occurrence"], "mean_overlap": overlap["mean_overlap"],
+                              "chance_overlap": overlap["chance_overlap"],
+                              "mean_stability": round(float(np.mean([v for r in stable[variant].values() for v in r])), 4)}  # fmt: skip
+    default = choose_default(summaries)
+    neighbours = tables[default]
 
     words = pd.read_parquet(args.point_words)
     word_columns = [c for c in words.columns if c not in ("capture_id", "point")]
@@ -170,15 +195,23 @@ def main() -> None:
                              for p, s in zip(frame.point.to_numpy(), scores, strict=True)]  # fmt: skip
 
     n = params.neighbours
-    neighbour_rows = []
-    for label in labels:
-        row = {"label": label}
-        for i, (other, value) in enumerate(neighbours[label], start=1):
-            row |= {f"neighbour_{i}": other, f"kl_{i}": value}
-        neighbour_rows.append(row)
-    meta = {"kind": args.kind, "mode": params.mode, "covariance": params.covariance}
-    write_table(args.kl, [{"source": a, "target": b, "kl": v} for (a, b), v in divergence.items()], KL, meta)
-    write_table(args.neighbours, neighbour_rows, neighbour_schema(n), meta)
+
+    def rows_of(variant: str) -> list[dict]:
+        rows = []
+        for label in labels:
+            row = {"variant": variant, "label": label}
+            for i, ((other, value), kept) in enumerate(
+                zip(tables[variant][label], stable[variant][label], strict=True), 1
+            ):
+                row |= {f"neighbour_{i}": other, f"kl_{i}": value, f"stability_{i}": kept}
+            rows.append(row)
+        return rows
+
+    meta = {"kind": args.kind, "mode": params.mode, "covariance": params.covariance, "variant": default}
+    write_table(args.kl, [{"source": a, "target": b, "kl": v} for (a, b), v in divergence["kl"].items()], KL, meta)
+    write_table(args.neighbours, [{k: v for k, v in r.items() if k != "variant"} for r in rows_of(default)],
+                neighbour_schema(n), meta)  # fmt: skip
+    write_table(args.variants, [r for v in VARIANTS for r in rows_of(v)], neighbour_schema(n, variant=True), meta)
     write_table(args.importance, importance_rows, IMPORTANCE, meta)
     write_table(args.weights, weight_rows, WEIGHTS, meta)
     write_table(args.painted, painted_rows, PAINTED, meta)
@@ -188,6 +221,12 @@ def main() -> None:
         "covariance": params.covariance,
         "mode": params.mode,
         thesis_key: table_overlap(neighbours, thesis),
+        "default_variant": default,
+        "hubness": {"max_k_occurrence": summaries[default]["max_k_occurrence"],
+                    "skewness": summaries[default]["skewness"]},
+        "mean_stability": summaries[default]["mean_stability"],
+        "variants": summaries,
+        "bootstrap_resamples": BOOTSTRAP_RESAMPLES,
         "mean_shrinkage": round(float(np.mean(shrinkage)), 6),
         "covariance_trace": {a: round(float(np.trace(g.covariance)), 6) for a, g in gaussians.items()},
         "painted_captures": len({(r["label"], r["capture_id"]) for r in painted_rows}),

@@ -72,7 +72,8 @@ def similarity_outputs(kind, labels, features, point_words, out):
     run_stage(
         "similarity.py", "--params", TEST_PARAMS, "--kind", kind, "--transforms", out / f"{kind}_transforms.npz",
         "--features", features, "--labels", labels, "--point-words", point_words, "--kl", out / f"{kind}_kl.parquet",
-        "--neighbours", out / f"{kind}_neighbours.parquet", "--importance", out / f"{kind}_importance.parquet",
+        "--neighbours", out / f"{kind}_neighbours.parquet",
+        "--variants", out / f"{kind}_neighbour_variants.parquet", "--importance", out / f"{kind}_importance.parquet",
         "--weights", out / f"{kind}_weights.parquet", "--painted", out / f"{kind}_painted.parquet",
         "--metrics", out / metrics,
     )  # fmt: skip

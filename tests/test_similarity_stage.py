@@ -11,6 +11,7 @@ import pytest
 
 from holigrasp.affordances import AFFORDANCES, column_name
 from holigrasp.io.tables import write_table
+from holigrasp.similarity.neighbours import VARIANTS
 
 from conftest import TEST_PARAMS, run_stage
 
@@ -53,7 +54,7 @@ def args(root, out, params=TEST_PARAMS):
     return ["--params", params, "--transforms", root / "transforms.npz", "--features", root / "features.parquet",
             "--labels", root / "objects.parquet", "--point-words", root / "point_words.parquet",
             "--kl", out / "affordance_kl.parquet", "--neighbours", out / "affordance_neighbours.parquet",
-            "--importance", out / "affordance_importance.parquet", "--weights", out / "affordance_weights.parquet",
+            "--variants", out / "affordance_neighbour_variants.parquet", "--importance", out / "affordance_importance.parquet", "--weights", out / "affordance_weights.parquet",
             "--painted", out / "affordance_painted.parquet", "--metrics", out / "similarity.json"]  # fmt: skip
 
 
@@ -71,7 +72,14 @@ def test_labels_grounded_in_the_same_group_are_neighbours(staged):
     kl = pd.read_parquet(out / "affordance_kl.parquet")
     assert len(kl) == len(AFFORDANCES) * (len(AFFORDANCES) - 1) and (kl.kl > 0).all()
     neighbours = pd.read_parquet(out / "affordance_neighbours.parquet").set_index("label")
-    assert list(neighbours.columns) == ["neighbour_1", "kl_1", "neighbour_2", "kl_2", "neighbour_3", "kl_3"]
+    assert list(neighbours.columns) == ["neighbour_1", "kl_1", "neighbour_2", "kl_2", "neighbour_3", "kl_3",
+                                        "stability_1", "stability_2", "stability_3"]  # fmt: skip
+    variants = pd.read_parquet(out / "affordance_neighbour_variants.parquet")
+    assert sorted(variants.variant.unique()) == sorted(VARIANTS) and len(variants) == len(VARIANTS) * len(AFFORDANCES)
+    metrics = json.loads((out / "similarity.json").read_text())
+    default = variants[variants.variant == metrics["default_variant"]].drop(columns="variant").set_index("label")
+    pd.testing.assert_frame_equal(default, neighbours)
+    assert set(metrics["variants"]) == set(VARIANTS) and 0 <= metrics["mean_stability"] <= 1
     for affordance, focus in FOCUS.items():
         for i in (1, 2, 3):
             assert FOCUS[neighbours.loc[affordance, f"neighbour_{i}"]] == focus
@@ -80,7 +88,6 @@ def test_labels_grounded_in_the_same_group_are_neighbours(staged):
             <= neighbours.loc[affordance, "kl_2"]
             <= neighbours.loc[affordance, "kl_3"]
         )
-    metrics = json.loads((out / "similarity.json").read_text())
     assert metrics["table_0_10"]["chance_overlap"] == pytest.approx(9 / 22, abs=1e-4)
 
 

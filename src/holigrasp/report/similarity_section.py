@@ -57,15 +57,28 @@ def kl_heatmap(kl: pd.DataFrame, labels: list[str]) -> plt.Figure:
     return fig
 
 
+UNSTABLE = 0.5  # a neighbour kept in fewer than half the split bootstraps is marked
+
+
 def neighbour_table(neighbours: pd.DataFrame, thesis: dict[str, tuple[str, ...]], n: int) -> list[list[str]]:
-    """Rows: label, our n nearest (a neighbour also in the thesis's row in bold), the thesis's, overlap."""
+    """Rows: label, our n nearest (in bold when also in the thesis's row; ``?`` when unstable under the split
+    bootstrap, with its stability), the thesis's, overlap."""
     rows = []
     for _, row in neighbours.iterrows():
         ours = [row[f"neighbour_{i}"] for i in range(1, n + 1)]
+        kept = [row.get(f"stability_{i}", 1.0) for i in range(1, n + 1)]
         theirs = thesis.get(row.label, ())
-        rows.append([row.label, *[f"**{b}**" if b in theirs else b for b in ours], ", ".join(theirs),
-                     len(set(ours) & set(theirs))])  # fmt: skip
+        cells = [(f"**{b}**" if b in theirs else b) + (f" ? ({k:.2f})" if k < UNSTABLE else "")
+                 for b, k in zip(ours, kept, strict=True)]  # fmt: skip
+        rows.append([row.label, *cells, ", ".join(theirs), len(set(ours) & set(theirs))])
     return rows
+
+
+def variant_rows(metrics: dict) -> list[list[object]]:
+    """Per divergence variant: largest k-occurrence, its skewness, thesis overlap, mean stability; default marked."""
+    return [[f"**{name}** (default)" if name == metrics["default_variant"] else name, v["max_k_occurrence"],
+             v["skewness"], v["mean_overlap"], v["chance_overlap"], v["mean_stability"]]
+            for name, v in metrics["variants"].items()]  # fmt: skip
 
 
 def hub_sentence(neighbours: pd.DataFrame, metrics: dict, n: int) -> str:
@@ -142,15 +155,32 @@ def add_similarity_section(report: Report, kind: str, directory: Path, metrics_p
         report.figure(painted_figure(painted, chunk, clouds, captures_path), f"{kind}_painted_{i}",
                       f"Eq. 44 painting: {', '.join(chunk)}.")  # fmt: skip
     report.heading(f"{title} association: the KL map and Table {table}", 3)
+    variants = pd.read_parquet(directory / f"{kind}_neighbour_variants.parquet")
     report.text(
         f"Per {kind}, a Gaussian over its magnitude vectors (one per split), the covariance shrunk "
         f"({metrics['covariance'].replace('_', '-')}, mean shrinkage {metrics['mean_shrinkage']:.2f}: there are far "
         f"fewer splits than features), and the closed-form KL divergence of every ordered pair. The nearest "
         f"neighbours of p are the q with the smallest KL(p ‖ q). Our neighbours that are also in the thesis's row "
-        f"are in bold: on average {overlap['mean_overlap']:.2f} of {n} per row, against "
+        f"are in bold: on average {metrics['variants']['kl']['mean_overlap']:.2f} of {n} per row, against "
         f"{overlap['chance_overlap']:.2f} for {n} {kind}s drawn at random. The objects, labels and sensor differ "
-        f"from the thesis's, so agreement is not expected to be close. {hub_sentence(neighbours, metrics, n)}"
+        f"from the thesis's, so agreement is not expected to be close. "
+        f"{hub_sentence(variants[variants.variant == 'kl'], metrics, n)}"
     )
     report.figure(kl_heatmap(kl, labels), f"{kind}_kl", f"KL(p ‖ q) between the {kind} magnitude Gaussians.")
     report.table([title, *[f"{i}." for i in range(1, n + 1)], f"thesis Table {table}", "overlap"],
-                 neighbour_table(neighbours, thesis, n))  # fmt: skip
+                 neighbour_table(variants[variants.variant == "kl"], thesis, n),
+                 "The thesis's definition, KL(p ‖ q) on the raw magnitude vectors.")  # fmt: skip
+    report.text(
+        f"Hubs and stability (holigrasp.similarity.neighbours): a label's k-occurrence is the number of rows it "
+        f"appears in; the split bootstrap ({metrics['bootstrap_resamples']} resamples of the splits) says how often "
+        f"each neighbour survives. Divergence variants side by side; the default is, among the variants whose largest "
+        f"k-occurrence is at most 8 and whose overlap is above chance, the most stable, and if none qualifies (as "
+        f"here when the largest k-occurrence stays above 8) the one with the smallest largest k-occurrence, the more "
+        f"stable on a tie."
+    )
+    report.table(["variant", "largest k-occurrence", "skewness", "thesis overlap", "chance", "mean stability"],
+                 variant_rows(metrics), f"{title}s: {len(labels)} rows, {n} neighbours each.")  # fmt: skip
+    report.table([title, *[f"{i}." for i in range(1, n + 1)], f"thesis Table {table}", "overlap"],
+                 neighbour_table(neighbours, thesis, n),
+                 f"The default table ({metrics['default_variant']}); ? marks a neighbour kept in fewer than half of the "
+                 "split bootstraps (its stability in parentheses).")  # fmt: skip
