@@ -546,3 +546,13 @@ stages:
       - reports/index.html
       - reports/report.md
       - reports/figures
+
+# Figures a reader compares across runs (`dvc plots show`, `dvc plots diff <rev>`): images the report stage draws.
+plots:
+  - reports/figures/segmentation_iou.png
+  - reports/figures/uci_accuracy.png
+  - reports/figures/affordance_kl.png
+  - reports/figures/task_kl.png
+  - reports/figures/cgplvm_latent.png
+  - reports/figures/prototypes_5.png
+  - reports/figures/transfer_matrix.png
