@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import subprocess
@@ -48,3 +49,38 @@ def test_dvc_repro_runs_the_wired_stages_and_then_is_up_to_date(tmp_path):
     assert "render.json" in metrics and "segment.json" in metrics and "features.json" in metrics
     again = dvc(work, "repro", "features")
     assert again.count("didn't change") == 3
+
+
+def test_dvc_push_then_pull_restores_every_output_without_running_a_stage(tmp_path):
+    """A local directory remote: push the tiny pipeline's outputs, delete them and the cache, pull them back."""
+    work = tmp_path / "project"
+    work.mkdir()
+    for name in ("dvc.yaml", "stages", "src", "data/external"):
+        source = ROOT / name
+        (work / name).parent.mkdir(parents=True, exist_ok=True)
+        if source.is_dir():
+            shutil.copytree(source, work / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+        else:
+            shutil.copy(source, work / name)
+    shutil.copy(TEST_PARAMS, work / "params.yaml")
+    dvc(work, "init", "--no-scm", "-q")
+    dvc(work, "repro", "features")
+    dvc(work, "remote", "add", "-d", "shared", str(tmp_path / "remote"))
+    dvc(work, "push", "render", "segment", "features")
+    outputs = [work / "data" / p for p in ("raw", "interim", "features", "models")]
+
+    def digest() -> dict[str, str]:
+        return {str(p.relative_to(work)): hashlib.sha256(p.read_bytes()).hexdigest()
+                for folder in outputs for p in sorted(folder.rglob("*")) if p.is_file() and p.name != ".gitignore"}  # fmt: skip
+
+    before = digest()
+    assert len(before) > 10
+    shutil.rmtree(work / ".dvc" / "cache")
+    for folder in outputs:
+        for p in folder.iterdir():
+            if p.name != ".gitignore" and "metrics" not in p.name:
+                shutil.rmtree(p) if p.is_dir() else p.unlink()
+    pulled = dvc(work, "pull", "render", "segment", "features")
+    assert "Running stage" not in pulled
+    assert digest() == before
+    assert "up to date" in dvc(work, "status", "render", "segment", "features")
