@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -40,6 +41,20 @@ def run_stage(script: str, *args: str | Path, check: bool = True) -> subprocess.
     if check and result.returncode != 0:
         raise AssertionError(f"{script} failed ({result.returncode}):\n{result.stderr}")
     return result
+
+
+def scratch_project(work: Path) -> Path:
+    """A copy of the project's pipeline (dvc.yaml, stages, src, data/external) in ``work``, on the tiny params."""
+    work.mkdir()
+    for name in ("dvc.yaml", "stages", "src", "data/external"):
+        source = ROOT / name
+        (work / name).parent.mkdir(parents=True, exist_ok=True)
+        if source.is_dir():
+            shutil.copytree(source, work / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+        else:
+            shutil.copy(source, work / name)
+    shutil.copy(TEST_PARAMS, work / "params.yaml")
+    return work
 
 
 def render_args(params_path: Path, out: Path) -> list[str | Path]:

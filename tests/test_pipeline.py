@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, TEST_PARAMS
+from conftest import scratch_project
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -32,15 +32,7 @@ def test_dvc_repro_runs_the_wired_stages_and_then_is_up_to_date(tmp_path):
     report are tested on their own (test_affordance_stage.py, test_report_stage.py).
     """
     work = tmp_path / "project"
-    work.mkdir()
-    for name in ("dvc.yaml", "stages", "src", "data/external"):
-        source = ROOT / name
-        (work / name).parent.mkdir(parents=True, exist_ok=True)
-        if source.is_dir():
-            shutil.copytree(source, work / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-        else:
-            shutil.copy(source, work / name)
-    shutil.copy(TEST_PARAMS, work / "params.yaml")
+    scratch_project(work)
     dvc(work, "init", "--no-scm", "-q")
     dvc(work, "repro", "features")
     assert len(list((work / "data" / "raw" / "captures").glob("*.mcap"))) == 4
@@ -54,15 +46,7 @@ def test_dvc_repro_runs_the_wired_stages_and_then_is_up_to_date(tmp_path):
 def test_dvc_push_then_pull_restores_every_output_without_running_a_stage(tmp_path):
     """A local directory remote: push the tiny pipeline's outputs, delete them and the cache, pull them back."""
     work = tmp_path / "project"
-    work.mkdir()
-    for name in ("dvc.yaml", "stages", "src", "data/external"):
-        source = ROOT / name
-        (work / name).parent.mkdir(parents=True, exist_ok=True)
-        if source.is_dir():
-            shutil.copytree(source, work / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-        else:
-            shutil.copy(source, work / name)
-    shutil.copy(TEST_PARAMS, work / "params.yaml")
+    scratch_project(work)
     dvc(work, "init", "--no-scm", "-q")
     dvc(work, "repro", "features")
     dvc(work, "remote", "add", "-d", "shared", str(tmp_path / "remote"))

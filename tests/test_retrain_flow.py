@@ -11,7 +11,6 @@ every earlier artifact as it was.
 from __future__ import annotations
 
 import hashlib
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -21,7 +20,7 @@ import yaml
 
 from holigrasp.retraining.dvc_runs import dvc
 
-from conftest import ROOT, TEST_PARAMS
+from conftest import ROOT, scratch_project
 from recordings import recording
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
@@ -41,15 +40,7 @@ def digest(folder: Path) -> dict[str, str]:
 def project(tmp_path_factory) -> Path:
     """A Git + DVC copy of the project, its dvc.yaml cut to render → segment → features, reproduced and committed."""
     work = tmp_path_factory.mktemp("retrain") / "project"
-    work.mkdir()
-    for name in ("dvc.yaml", "stages", "src", "data/external"):
-        source = ROOT / name
-        (work / name).parent.mkdir(parents=True, exist_ok=True)
-        if source.is_dir():
-            shutil.copytree(source, work / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-        else:
-            shutil.copy(source, work / name)
-    shutil.copy(TEST_PARAMS, work / "params.yaml")
+    scratch_project(work)
     pipeline = yaml.safe_load((ROOT / "dvc.yaml").read_text())  # the tiny data feeds these three stages only
     pipeline["stages"] = {name: pipeline["stages"][name] for name in ("render", "segment", "features")}
     (work / "dvc.yaml").write_text(yaml.safe_dump(pipeline, sort_keys=False))
