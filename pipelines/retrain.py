@@ -23,7 +23,7 @@ Run once: ``python pipelines/retrain.py`` (a temporary local Prefect server star
 
 from __future__ import annotations
 
-import sys
+import argparse
 from dataclasses import asdict
 from pathlib import Path
 
@@ -140,5 +140,18 @@ def retrain(root: str = str(ROOT), targets: list[str] | None = None, save_experi
     return {"intake": intake_report, "stages": runs, "record": entry}
 
 
+def main() -> None:
+    parser = argparse.ArgumentParser(description="One run of the retrain flow: intake, DVC stages, publish, record.")
+    parser.add_argument("stages", nargs="*", help="DVC stages to bring up to date, with what they need (default: all)")
+    parser.add_argument("--root", type=Path, default=ROOT, help="the project (default: this checkout)")
+    parser.add_argument("--dry-run", action="store_true", help="do not save the run as a DVC experiment")
+    args = parser.parse_args()
+    known = stage_order(stage_graph(args.root))
+    unknown = [s for s in args.stages if s not in known]
+    if unknown:
+        parser.error(f"unknown stage(s) {', '.join(unknown)}; dvc.yaml has {', '.join(known)}")
+    retrain(root=str(args.root), targets=args.stages or None, save_experiment=not args.dry_run)
+
+
 if __name__ == "__main__":
-    retrain(root=str(ROOT), targets=sys.argv[1:] or None)
+    main()
