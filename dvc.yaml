@@ -7,19 +7,25 @@ stages:
       --objects data/raw/objects.parquet --captures data/raw/captures.parquet
       --mcap-dir data/raw/captures --metrics data/metrics/render.json --no-progress
     deps:
-      - stages/render.py
       - stages/_common.py
-      - src/holigrasp/catalogue
-      - src/holigrasp/sim/scene.py
-      - src/holigrasp/sim/capture.py
-      - src/holigrasp/sim/sensor.py
-      - src/holigrasp/sim/dataset.py
-      - src/holigrasp/io
-      - src/holigrasp/camera.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
-      - src/holigrasp/parallel.py
+      - stages/render.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/io
+      - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/render.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/capture.py
+      - src/holigrasp/sim/dataset.py
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/sim/sensor.py
       - data/external
     params:
       - render
@@ -37,14 +43,29 @@ stages:
       --clouds data/interim/clouds --quality data/interim/segment_quality.parquet
       --metrics data/metrics/segment.json --no-progress
     deps:
-      - stages/segment.py
       - stages/_common.py
-      - src/holigrasp/perception
-      - src/holigrasp/io
+      - stages/segment.py
+      - src/holigrasp/__init__.py
+      - src/holigrasp/affordances.py
       - src/holigrasp/camera.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/catalogue/__init__.py
+      - src/holigrasp/catalogue/catalogue.py
+      - src/holigrasp/catalogue/shapes.py
+      - src/holigrasp/errors.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
       - data/raw/captures.parquet
       - data/raw/captures
     params:
@@ -65,17 +86,40 @@ stages:
       --features data/features/objects.parquet --point-words data/features/point_words.parquet
       --models data/models/features --metrics data/metrics/features.json --no-progress
     deps:
-      - stages/features.py
       - stages/_common.py
-      - src/holigrasp/features
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/sim/scene.py
-      - src/holigrasp/catalogue
-      - src/holigrasp/io
+      - stages/features.py
+      - src/holigrasp/__init__.py
+      - src/holigrasp/affordances.py
       - src/holigrasp/camera.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/features/__init__.py
+      - src/holigrasp/features/codebook.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/features/gradients.py
+      - src/holigrasp/features/hog.py
+      - src/holigrasp/features/image_region.py
+      - src/holigrasp/features/material.py
+      - src/holigrasp/features/shape.py
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/features/surface.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/scene.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
       - data/raw/captures
@@ -98,17 +142,44 @@ stages:
       --results data/affordances/results.parquet --transforms data/models/affordances/transforms.npz
       --metrics data/metrics/affordances.json --no-progress
     deps:
-      - stages/affordances.py
-      - stages/_protocol.py
       - stages/_common.py
-      - src/holigrasp/metric
-      - src/holigrasp/evaluation
-      - src/holigrasp/features/stack.py
-      - src/holigrasp/io
+      - stages/_protocol.py
+      - stages/affordances.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/linear_svm.py
+      - src/holigrasp/evaluation/protocol.py
+      - src/holigrasp/features/__init__.py
+      - src/holigrasp/features/codebook.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/features/gradients.py
+      - src/holigrasp/features/hog.py
+      - src/holigrasp/features/image_region.py
+      - src/holigrasp/features/material.py
+      - src/holigrasp/features/shape.py
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/features/surface.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/metric/__init__.py
+      - src/holigrasp/metric/kernels.py
+      - src/holigrasp/metric/lmnn.py
+      - src/holigrasp/metric/rlmca.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/protocol.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/scene.py
       - data/features/objects.parquet
       - data/raw/objects.parquet
     params:
@@ -126,19 +197,41 @@ stages:
       --objects data/raw/objects.parquet --clouds data/interim/clouds --quality data/interim/segment_quality.parquet
       --demos data/raw/demos.parquet --metrics data/metrics/demonstrate.json --no-progress
     deps:
-      - stages/demonstrate.py
       - stages/_common.py
-      - src/holigrasp/grasping
-      - src/holigrasp/catalogue
-      - src/holigrasp/sim/scene.py
-      - src/holigrasp/sim/gripper.py
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/io
+      - stages/demonstrate.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
       - src/holigrasp/camera.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/demonstrator.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping/feasibility.py
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/rules.py
+      - src/holigrasp/grasping/synthesis.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/demonstrate.py
+      - src/holigrasp/schema/grasp_planning.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/gripper.py
+      - src/holigrasp/sim/scene.py
       - data/raw/captures.parquet
       - data/raw/captures
       - data/raw/objects.parquet
@@ -163,20 +256,37 @@ stages:
       --codebooks data/models/features/codebooks.npz --features data/features/grasps.parquet
       --metrics data/metrics/grasp_features.json --no-progress
     deps:
-      - stages/grasp_features.py
       - stages/_common.py
-      - src/holigrasp/features
-      - src/holigrasp/grasping
-      - src/holigrasp/catalogue
-      - src/holigrasp/sim/scene.py
-      - src/holigrasp/sim/gripper.py
-      - src/holigrasp/camera.py
+      - stages/grasp_features.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/io
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/features
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/grasp_features.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/scene.py
       - data/raw/demos.parquet
       - data/raw/captures.parquet
       - data/raw/captures
@@ -199,17 +309,46 @@ stages:
       --demos data/raw/demos.parquet --results data/tasks/results.parquet
       --transforms data/models/tasks/transforms.npz --metrics data/metrics/tasks.json --no-progress
     deps:
-      - stages/tasks.py
-      - stages/_protocol.py
       - stages/_common.py
-      - src/holigrasp/metric
-      - src/holigrasp/evaluation
+      - stages/_protocol.py
+      - stages/tasks.py
+      - src/holigrasp/__init__.py
+      - src/holigrasp/affordances.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/linear_svm.py
+      - src/holigrasp/evaluation/protocol.py
+      - src/holigrasp/features/__init__.py
+      - src/holigrasp/features/codebook.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/features/gradients.py
+      - src/holigrasp/features/hog.py
+      - src/holigrasp/features/image_region.py
+      - src/holigrasp/features/material.py
+      - src/holigrasp/features/shape.py
       - src/holigrasp/features/stack.py
+      - src/holigrasp/features/surface.py
+      - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/tasks.py
-      - src/holigrasp/io
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/metric/__init__.py
+      - src/holigrasp/metric/kernels.py
+      - src/holigrasp/metric/lmnn.py
+      - src/holigrasp/metric/rlmca.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/protocol.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/scene.py
       - data/features/grasps.parquet
       - data/raw/demos.parquet
     params:
@@ -231,20 +370,57 @@ stages:
       --mcap-dir data/grasps/planned --models data/models/grasping --lift-frames data/grasps/lift_frames.mcap
       --metrics data/metrics/grasp_planning.json --no-progress
     deps:
-      - stages/grasp_planning.py
       - stages/_common.py
-      - src/holigrasp/grasping
-      - src/holigrasp/features
-      - src/holigrasp/evaluation
-      - src/holigrasp/sim
-      - src/holigrasp/catalogue
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/io
-      - src/holigrasp/camera.py
+      - stages/grasp_planning.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/linear_svm.py
+      - src/holigrasp/evaluation/protocol.py
+      - src/holigrasp/features
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/baselines.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping/execution.py
+      - src/holigrasp/grasping/feasibility.py
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/planner.py
+      - src/holigrasp/grasping/rules.py
+      - src/holigrasp/grasping/synthesis.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/metric/__init__.py
+      - src/holigrasp/metric/kernels.py
+      - src/holigrasp/metric/lmnn.py
+      - src/holigrasp/metric/rlmca.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/demonstrate.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/grasp_features.py
+      - src/holigrasp/schema/grasp_planning.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/protocol.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/collision.py
+      - src/holigrasp/sim/grasp_world.py
+      - src/holigrasp/sim/gripper.py
+      - src/holigrasp/sim/lift.py
+      - src/holigrasp/sim/scene.py
       - data/raw/captures.parquet
       - data/raw/captures
       - data/raw/objects.parquet
@@ -278,21 +454,48 @@ stages:
       --latent data/prototypes/latent.parquet --fitted data/prototypes/fitted.parquet
       --metrics data/metrics/prototypes.json --no-progress
     deps:
-      - stages/prototypes.py
       - stages/_common.py
-      - src/holigrasp/grasping
-      - src/holigrasp/gplvm
-      - src/holigrasp/features
-      - src/holigrasp/evaluation
-      - src/holigrasp/sim
-      - src/holigrasp/catalogue
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/io
-      - src/holigrasp/camera.py
+      - stages/prototypes.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/gplvm/__init__.py
+      - src/holigrasp/gplvm/bound.py
+      - src/holigrasp/gplvm/cgplvm.py
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/baselines.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping/execution.py
+      - src/holigrasp/grasping/feasibility.py
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/prototypes.py
+      - src/holigrasp/grasping/synthesis.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/grasp_planning.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/prototypes.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/collision.py
+      - src/holigrasp/sim/grasp_world.py
+      - src/holigrasp/sim/gripper.py
+      - src/holigrasp/sim/lift.py
+      - src/holigrasp/sim/scene.py
       - data/raw/captures.parquet
       - data/raw/captures
       - data/raw/objects.parquet
@@ -318,19 +521,48 @@ stages:
       --prototypes data/prototypes/prototypes.parquet --results data/transfer/results.parquet
       --frames data/transfer/frames.mcap --metrics data/metrics/transfer.json --no-progress
     deps:
-      - stages/transfer.py
       - stages/_common.py
-      - src/holigrasp/grasping
-      - src/holigrasp/features
-      - src/holigrasp/sim
-      - src/holigrasp/catalogue
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/io
-      - src/holigrasp/camera.py
+      - stages/transfer.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/axis_demonstrator.py
+      - src/holigrasp/grasping/demonstrator.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping/execution.py
+      - src/holigrasp/grasping/feasibility.py
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/rules.py
+      - src/holigrasp/grasping/synthesis.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/grasping/transfer.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/demonstrate.py
+      - src/holigrasp/schema/grasp_planning.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/schema/transfer.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/collision.py
+      - src/holigrasp/sim/grasp_world.py
+      - src/holigrasp/sim/gripper.py
+      - src/holigrasp/sim/lift.py
+      - src/holigrasp/sim/scene.py
       - data/raw/captures.parquet
       - data/raw/captures
       - data/raw/objects.parquet
@@ -354,15 +586,27 @@ stages:
       --results data/uci/results.parquet
       --metrics data/metrics/uci_metric.json --balancing data/metrics/uci_balancing.json --no-progress
     deps:
-      - stages/uci_metric.py
       - stages/_common.py
-      - src/holigrasp/metric
-      - src/holigrasp/evaluation
+      - stages/uci_metric.py
+      - src/holigrasp/__init__.py
+      - src/holigrasp/affordances.py
       - src/holigrasp/datasets
-      - src/holigrasp/io
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/errors.py
+      - src/holigrasp/evaluation
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/metric/__init__.py
+      - src/holigrasp/metric/kernels.py
+      - src/holigrasp/metric/lmnn.py
+      - src/holigrasp/metric/rlmca.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/uci_metric.py
+      - src/holigrasp/seeding.py
     params:
       - uci
     outs:
@@ -382,15 +626,38 @@ stages:
       --importance data/similarity/affordance_importance.parquet --weights data/similarity/affordance_weights.parquet
       --painted data/similarity/affordance_painted.parquet --metrics data/metrics/similarity.json
     deps:
-      - stages/similarity.py
       - stages/_common.py
-      - src/holigrasp/similarity
+      - stages/similarity.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/features/__init__.py
+      - src/holigrasp/features/codebook.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/features/gradients.py
+      - src/holigrasp/features/hog.py
+      - src/holigrasp/features/image_region.py
+      - src/holigrasp/features/material.py
+      - src/holigrasp/features/shape.py
       - src/holigrasp/features/stack.py
-      - src/holigrasp/io
-      - src/holigrasp/params.py
+      - src/holigrasp/features/surface.py
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/similarity.py
       - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/similarity
       - data/models/affordances/transforms.npz
       - data/features/objects.parquet
       - data/features/point_words.parquet
@@ -417,15 +684,38 @@ stages:
       --importance data/similarity/task_importance.parquet --weights data/similarity/task_weights.parquet
       --painted data/similarity/task_painted.parquet --metrics data/metrics/task_similarity.json
     deps:
-      - stages/similarity.py
       - stages/_common.py
-      - src/holigrasp/similarity
+      - stages/similarity.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/errors.py
+      - src/holigrasp/features/__init__.py
+      - src/holigrasp/features/codebook.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/features/gradients.py
+      - src/holigrasp/features/hog.py
+      - src/holigrasp/features/image_region.py
+      - src/holigrasp/features/material.py
+      - src/holigrasp/features/shape.py
       - src/holigrasp/features/stack.py
-      - src/holigrasp/io
-      - src/holigrasp/params.py
+      - src/holigrasp/features/surface.py
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/similarity.py
       - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/similarity
       - data/models/tasks/transforms.npz
       - data/features/grasps.parquet
       - data/features/point_words.parquet
@@ -449,14 +739,21 @@ stages:
       --results data/uci_clustering/results.parquet --latent data/uci_clustering/latent.parquet
       --metrics data/metrics/uci_clustering.json --no-progress
     deps:
-      - stages/uci_clustering.py
       - stages/_common.py
-      - src/holigrasp/gplvm
+      - stages/uci_clustering.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/datasets
-      - src/holigrasp/io
-      - src/holigrasp/params.py
-      - src/holigrasp/seeding.py
+      - src/holigrasp/errors.py
+      - src/holigrasp/gplvm
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/tables.py
       - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/uci_clustering.py
+      - src/holigrasp/seeding.py
     params:
       - uci_clustering
     outs:
@@ -487,21 +784,67 @@ stages:
       --changes data/retrain/changes.json
       --html reports/index.html --markdown reports/report.md --figures reports/figures
     deps:
-      - stages/report.py
       - stages/_common.py
-      - src/holigrasp/report
-      - src/holigrasp/retraining/publish.py
-      - src/holigrasp/io
+      - stages/report.py
+      - src/holigrasp/__init__.py
       - src/holigrasp/affordances.py
-      - src/holigrasp/features/colour.py
-      - src/holigrasp/features/stack.py
-      - src/holigrasp/perception/clouds.py
-      - src/holigrasp/datasets
-      - src/holigrasp/evaluation/uci_protocol.py
-      - src/holigrasp/similarity
-      - src/holigrasp/gplvm
-      - src/holigrasp/grasping
       - src/holigrasp/camera.py
+      - src/holigrasp/catalogue
+      - src/holigrasp/datasets
+      - src/holigrasp/errors.py
+      - src/holigrasp/evaluation
+      - src/holigrasp/features/__init__.py
+      - src/holigrasp/features/codebook.py
+      - src/holigrasp/features/colour.py
+      - src/holigrasp/features/gradients.py
+      - src/holigrasp/features/hog.py
+      - src/holigrasp/features/image_region.py
+      - src/holigrasp/features/material.py
+      - src/holigrasp/features/shape.py
+      - src/holigrasp/features/stack.py
+      - src/holigrasp/features/surface.py
+      - src/holigrasp/gplvm
+      - src/holigrasp/grasping/__init__.py
+      - src/holigrasp/grasping/axis_demonstrator.py
+      - src/holigrasp/grasping/demonstrator.py
+      - src/holigrasp/grasping/demos.py
+      - src/holigrasp/grasping/feasibility.py
+      - src/holigrasp/grasping/grasps.py
+      - src/holigrasp/grasping/objects.py
+      - src/holigrasp/grasping/rules.py
+      - src/holigrasp/grasping/synthesis.py
+      - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/grasping/transfer.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/io/capture_index.py
+      - src/holigrasp/io/mcap_capture.py
+      - src/holigrasp/io/ros2.py
+      - src/holigrasp/io/schemas.py
+      - src/holigrasp/io/tables.py
+      - src/holigrasp/metric/__init__.py
+      - src/holigrasp/metric/kernels.py
+      - src/holigrasp/metric/lmnn.py
+      - src/holigrasp/metric/rlmca.py
+      - src/holigrasp/parallel.py
+      - src/holigrasp/perception
+      - src/holigrasp/report
+      - src/holigrasp/retraining/__init__.py
+      - src/holigrasp/retraining/publish.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/demonstrate.py
+      - src/holigrasp/schema/features.py
+      - src/holigrasp/schema/grasp_planning.py
+      - src/holigrasp/schema/parallel.py
+      - src/holigrasp/schema/report.py
+      - src/holigrasp/schema/segment.py
+      - src/holigrasp/seeding.py
+      - src/holigrasp/sim/__init__.py
+      - src/holigrasp/sim/gripper.py
+      - src/holigrasp/sim/scene.py
+      - src/holigrasp/similarity/__init__.py
+      - src/holigrasp/similarity/painting.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
       - data/raw/captures
@@ -547,8 +890,62 @@ stages:
       - reports/report.md
       - reports/figures
 
-# Figures a reader compares across runs (`dvc plots show`, `dvc plots diff <rev>`): images the report stage draws.
+  summary:
+    cmd: >-
+      python stages/summary.py --metrics-dir data/metrics --summary data/metrics/summary.json
+      --affordance-results data/affordances/results.parquet --task-results data/tasks/results.parquet
+      --quality data/interim/segment_quality.parquet --plots data/plots
+    deps:
+      - stages/_common.py
+      - stages/summary.py
+      - src/holigrasp/__init__.py
+      - src/holigrasp/errors.py
+      - src/holigrasp/io/__init__.py
+      - src/holigrasp/io/atomic.py
+      - src/holigrasp/parallel.py
+      - src/holigrasp/schema/__init__.py
+      - src/holigrasp/schema/base.py
+      - src/holigrasp/schema/parallel.py
+      - data/metrics/affordances.json
+      - data/metrics/tasks.json
+      - data/metrics/similarity.json
+      - data/metrics/uci_metric.json
+      - data/metrics/uci_clustering.json
+      - data/metrics/grasp_planning.json
+      - data/metrics/transfer.json
+      - data/affordances/results.parquet
+      - data/tasks/results.parquet
+      - data/interim/segment_quality.parquet
+    metrics:
+      - data/metrics/summary.json:
+          cache: false
+    outs:
+      - data/plots
+
+# Figures a reader compares across runs (`dvc plots show`, `dvc plots diff <rev>`): data plots from the
+# summary stage's records (data/plots/*.json), then images the report stage draws.
 plots:
+  - Affordance F1, three methods:
+      x: affordance
+      y:
+        data/plots/affordance_f1.json: [rlmca, knn, svm]
+  - Task compatibility F1, four methods:
+      x: task
+      y:
+        data/plots/task_f1.json: [rlmca, knn, svm, random]
+  - UCI k-NN accuracy by metric-learning method:
+      x: dataset
+      y:
+        data/plots/uci_accuracy.json: [lmca, lmca_od, rlmca, lmnn, diag_lmnn]
+  - Clustering AMI by method (labelled 30/70, d = 2):
+      x: dataset
+      y:
+        data/plots/clustering_ami.json: [cgplvm, gplvm, mbkm, gmm, ward, birch, ap, ms]
+  - Segmentation IoU (captures per 0.05 bin):
+      template: bar_horizontal
+      x: captures
+      y:
+        data/plots/segmentation_iou.json: iou
   - reports/figures/segmentation_iou.png
   - reports/figures/uci_accuracy.png
   - reports/figures/affordance_kl.png

@@ -249,6 +249,7 @@ transfer:
   kappa: 10.0               # ... and two antipodal von Mises-Fisher kernels on the normal
   samples: 300              # M of eq. 58: Monte-Carlo samples from the object's density
   candidates: 40            # poses (synthesized grasp frames) the constraints are evaluated at
+  reach_margin_m: 0.005     # the hand's swept volume grown by 5 mm in the reach check (the cloud misses the back)
   prune: 1.0e-3             # f_t below 0.1 % of its largest value: the pose is discarded before f_g
   image_width: 160          # fig. 0.45's renders from the capture's camera, pixels
 uci:

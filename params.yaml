@@ -259,7 +259,8 @@ transfer:
   sigma_m: 0.005            # surface densities (eq. 54): isotropic Gaussian on position, m
   kappa: 10.0               # ... and two antipodal von Mises-Fisher kernels on the normal
   samples: 2000             # M of eq. 58: Monte-Carlo samples from the object's density
-  candidates: 300           # poses (synthesized grasp frames) the constraints are evaluated at
+  candidates: 600           # poses (synthesized grasp frames) the constraints are evaluated at (thesis-cell MAE 6.7 at 300, 5.6 at 600)
+  reach_margin_m: 0.005     # the hand's swept volume grown by 5 mm in the reach check (the cloud misses the back)
   prune: 1.0e-3             # f_t below 0.1 % of its largest value: the pose is discarded before f_g (5.k.3)
   image_width: 320          # fig. 0.45's renders from the capture's camera, pixels
 

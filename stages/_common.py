@@ -7,21 +7,17 @@ import logging
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from types import SimpleNamespace
 
-# Errors that mean "the input or the parameters are wrong": reported in one line, exit 2.
-from holigrasp.catalogue.catalogue import CatalogueError
+from holigrasp.errors import InputError
 from holigrasp.io.atomic import atomic_path
-from holigrasp.io.ingest import IngestError
-from holigrasp.io.mcap_capture import McapInputError
 from holigrasp.parallel import configure
-from holigrasp.params import Params, ParamsError, load_params
+from holigrasp.schema.base import Section, load_sections
+from holigrasp.schema.parallel import ParallelParams
 
 
-class StageError(RuntimeError):
+class StageError(InputError, RuntimeError):
     """A stage cannot produce its outputs from these inputs (the message says why)."""
-
-
-INPUT_ERRORS = (ParamsError, CatalogueError, McapInputError, IngestError, StageError)
 
 
 def run_stage(name: str, main: Callable[[], None]) -> None:
@@ -29,14 +25,18 @@ def run_stage(name: str, main: Callable[[], None]) -> None:
     logging.basicConfig(level=logging.INFO, format=f"{name}: %(message)s")
     try:
         main()
-    except INPUT_ERRORS as exc:
+    except InputError as exc:  # the input or the parameters are wrong
         print(f"{name}: error: {exc}", file=sys.stderr)
         sys.exit(2)
 
 
-def stage_params(path: Path) -> Params:
-    """``params.yaml`` validated, with its ``parallel`` section made the executor of the stage's fan-outs."""
-    params = load_params(path)
+def stage_params(path: Path, **sections: type[Section]) -> SimpleNamespace:
+    """The stage's own sections of ``params.yaml`` validated (``stage_params(p, render=RenderParams).render``).
+
+    The ``parallel`` section is read too and made the executor of the stage's fan-outs; no other
+    section is looked at, so a stage depends on its own schema modules only.
+    """
+    params = load_sections(path, parallel=ParallelParams, **sections)
     configure(params.parallel)
     return params
 

@@ -23,6 +23,7 @@ from holigrasp.features.stack import read_feature_groups
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.schemas import AFFORDANCE_RESULTS as RESULTS
 from holigrasp.io.tables import write_table
+from holigrasp.schema.protocol import AffordanceParams
 
 log = logging.getLogger(__name__)
 METHODS = ("rlmca", "knn", "svm")
@@ -41,7 +42,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params).affordances
+    params = stage_params(args.params, affordances=AffordanceParams).affordances
     features = pd.read_parquet(args.features)
     columns = [c for cols in read_feature_groups(args.features).values() for c in cols]
     labels = pd.read_parquet(args.objects).set_index("object_id")

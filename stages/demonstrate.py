@@ -36,8 +36,9 @@ from holigrasp.io.atomic import atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import DemonstrateParams
 from holigrasp.perception.clouds import read_cloud
+from holigrasp.schema.demonstrate import DemonstrateParams
+from holigrasp.schema.grasp_planning import GraspPlanningParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -147,7 +148,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    all_params = stage_params(args.params)
+    all_params = stage_params(args.params, demonstrate=DemonstrateParams, grasp_planning=GraspPlanningParams)
     params = all_params.demonstrate
     ok = set(pd.read_parquet(args.quality).query("status == 'ok'").capture_id)
     captures = pd.read_parquet(args.captures)

@@ -27,8 +27,8 @@ from holigrasp.io.atomic import atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import FeatureParams
 from holigrasp.perception.clouds import read_cloud
+from holigrasp.schema.features import FeatureParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -84,7 +84,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params).features
+    params = stage_params(args.params, features=FeatureParams).features
     catalogue = load_catalogue(args.catalogue)
     captures = pd.read_parquet(args.captures)
     ok = set(pd.read_parquet(args.quality).query("status == 'ok'").capture_id)

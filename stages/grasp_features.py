@@ -25,6 +25,8 @@ from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
 from holigrasp.perception.clouds import read_cloud
+from holigrasp.schema.features import FeatureParams
+from holigrasp.schema.grasp_features import GraspFeatureParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -64,7 +66,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    all_params = stage_params(args.params)
+    all_params = stage_params(args.params, features=FeatureParams, grasp_features=GraspFeatureParams)
     own = all_params.grasp_features
     params = all_params.features.model_copy(
         update={"ransac_iterations": own.ransac_iterations, "ransac_max_points": own.ransac_max_points}

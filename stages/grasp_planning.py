@@ -45,8 +45,12 @@ from holigrasp.io.mcap_capture import write_messages
 from holigrasp.io.ros2 import image_message, point_cloud_message, pose_array_message
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import DemonstrateParams, FeatureParams, GraspPlanningParams
 from holigrasp.perception.clouds import read_cloud
+from holigrasp.schema.demonstrate import DemonstrateParams
+from holigrasp.schema.features import FeatureParams
+from holigrasp.schema.grasp_features import GraspFeatureParams
+from holigrasp.schema.grasp_planning import GraspPlanningParams
+from holigrasp.schema.protocol import TaskParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -222,7 +226,14 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params)
+    params = stage_params(
+        args.params,
+        grasp_planning=GraspPlanningParams,
+        demonstrate=DemonstrateParams,
+        features=FeatureParams,
+        grasp_features=GraspFeatureParams,
+        tasks=TaskParams,
+    )
     gp = params.grasp_planning
     boxes = params.grasp_features
     params_for_jobs = PlanningParams(params.grasp_planning, params.demonstrate, params.features.model_copy(

@@ -46,6 +46,8 @@ from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
 from holigrasp.perception.clouds import read_cloud
+from holigrasp.schema.grasp_planning import GraspPlanningParams
+from holigrasp.schema.prototypes import PrototypeParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -178,7 +180,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params)
+    params = stage_params(args.params, prototypes=PrototypeParams, grasp_planning=GraspPlanningParams)
     pp = params.prototypes
     captures = pd.read_parquet(args.captures).set_index("capture_id", drop=False)
     objects = pd.read_parquet(args.objects).set_index("object_id", drop=False)

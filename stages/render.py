@@ -21,6 +21,7 @@ from holigrasp.io import schemas
 from holigrasp.io.atomic import atomic_directory, atomic_path
 from holigrasp.io.ingest import ingest_recordings
 from holigrasp.io.tables import write_table
+from holigrasp.schema.render import RenderParams
 from holigrasp.sim.dataset import render_dataset
 
 log = logging.getLogger(__name__)
@@ -52,7 +53,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args()
 
-    params = stage_params(args.params).render
+    params = stage_params(args.params, render=RenderParams).render
     catalogue = load_catalogue(args.catalogue)
     prefix = os.path.relpath(args.mcap_dir, args.captures.parent)
     with (

@@ -9,10 +9,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from _common import run_stage
+from _common import run_stage, stage_params
 from holigrasp.affordances import THESIS_TABLE_0_10
 from holigrasp.grasping.tasks import THESIS_TABLE_0_12
-from holigrasp.params import load_params
 from holigrasp.report.affordance_section import add_affordance_section
 from holigrasp.report.changes_box import add_changes_box
 from holigrasp.report.clustering_section import add_clustering_section
@@ -25,6 +24,8 @@ from holigrasp.report.similarity_section import add_similarity_section
 from holigrasp.report.tasks_section import add_demonstrations_section, add_tasks_section
 from holigrasp.report.transfer_section import add_transfer_section
 from holigrasp.report.uci_section import add_uci_section
+from holigrasp.schema.demonstrate import DemonstrateParams
+from holigrasp.schema.report import ReportParams
 
 
 def main() -> None:
@@ -69,7 +70,7 @@ def main() -> None:
     if args.figures.parent.resolve() != args.html.parent.resolve():
         parser.error("--figures must be a directory beside --html (the report links figures relatively)")
 
-    all_params = load_params(args.params)
+    all_params = stage_params(args.params, report=ReportParams, demonstrate=DemonstrateParams)
     params = all_params.report
     report = Report("holigrasp report", args.figures)
     add_changes_box(report, args.changes)

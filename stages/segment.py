@@ -22,9 +22,9 @@ from holigrasp.io.atomic import atomic_directory, atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import SegmentParams
 from holigrasp.perception.clouds import write_cloud
 from holigrasp.perception.segmentation import REASONS, SegmentationFailure, mask_iou, segment_object
+from holigrasp.schema.segment import SegmentParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -92,7 +92,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params).segment
+    params = stage_params(args.params, segment=SegmentParams).segment
     rows = pd.read_parquet(args.captures).to_dict("records")
     with (
         atomic_directory(args.clouds) as clouds_tmp,

@@ -35,6 +35,7 @@ from holigrasp.affordances import AFFORDANCES, THESIS_TABLE_0_10, column_name
 from holigrasp.features.stack import read_feature_groups
 from holigrasp.grasping.tasks import TASKS, THESIS_TABLE_0_12, task_column
 from holigrasp.io.tables import write_table
+from holigrasp.schema.similarity import SimilarityParams
 from holigrasp.seeding import rng_for
 from holigrasp.similarity.gaussian import fit_gaussian, nearest_neighbours
 from holigrasp.similarity.importance import column_magnitudes, group_importance, mean_importance
@@ -138,7 +139,7 @@ def main() -> None:
     parser.add_argument("--metrics", type=Path, required=True, help="output: metrics JSON")
     args = parser.parse_args()
 
-    params = stage_params(args.params).similarity
+    params = stage_params(args.params, similarity=SimilarityParams).similarity
     names, positives_of, thesis, thesis_key = KINDS[args.kind]
     transforms, columns = read_transforms(args.transforms, params.mode)
     groups = read_feature_groups(args.features)

@@ -24,6 +24,7 @@ from holigrasp.grasping.tasks import TASKS, task_problem
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.schemas import TASK_RESULTS
 from holigrasp.io.tables import write_table
+from holigrasp.schema.protocol import TaskParams
 
 log = logging.getLogger(__name__)
 METHODS = ("rlmca", "knn", "svm", "random")
@@ -49,7 +50,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params).tasks
+    params = stage_params(args.params, tasks=TaskParams).tasks
     features = pd.read_parquet(args.features)
     columns = [c for cols in read_feature_groups(args.features).values() for c in cols]
     demos = pd.read_parquet(args.demos).set_index("grasp_id")

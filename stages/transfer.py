@@ -62,6 +62,9 @@ from holigrasp.io.ros2 import image_message
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
 from holigrasp.perception.clouds import cloud_path, read_cloud
+from holigrasp.schema.demonstrate import DemonstrateParams
+from holigrasp.schema.grasp_planning import GraspPlanningParams
+from holigrasp.schema.transfer import TransferParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -173,8 +176,8 @@ def infer_capture(job) -> tuple[list[dict], list]:
     densities = [SurfaceDensity(p, n, tp.sigma_m, tp.kappa) for p, n, _ in prototypes]
     frames = grasp_frames(candidates)
     whole = completed(arrays["points"], camera_in_support[:3, 3])
-    feasible = np.stack([reachable(whole, replace(candidates, box=np.tile(box, (len(candidates), 1))), gp.sim.pregrasp_m)
-                         for _, _, box in prototypes])  # fmt: skip
+    feasible = np.stack([reachable(whole, replace(candidates, box=np.tile(box, (len(candidates), 1))), gp.sim.pregrasp_m,
+                                   margin_m=tp.reach_margin_m) for _, _, box in prototypes])  # fmt: skip
     started = time.perf_counter()
     scores = gripper_scores(densities, frames, samples, feasible)  # f_g of every feasible pair, once for all tasks
     all_poses_s = time.perf_counter() - started
@@ -290,6 +293,8 @@ def summary(results: pd.DataFrame, held: pd.Series, params, categories: list[str
         "skipped_captures": skipped,
         "outcomes": {a: inferred[inferred.ablation == a].outcome.value_counts().to_dict() for a in ABLATIONS},
         "pruning_keeps": round(float(kept / feasible), 4) if feasible else None,  # of the feasible (pose, prototype) pairs
+        "settings": {"candidates": params.transfer.candidates, "samples": params.transfer.samples,
+                     "prune": params.transfer.prune, "reach_margin_m": params.transfer.reach_margin_m},
         "timing": {"ms_per_inferred_grasp": round(1000 * float(timed.seconds.median()), 1) if len(timed) else None,
                    "ms_without_pruning": round(1000 * float(unpruned.seconds.median()), 1) if len(unpruned) else None,
                    "note": "wall-clock, the only figures here that differ between runs"},
@@ -311,7 +316,9 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params)
+    params = stage_params(
+        args.params, transfer=TransferParams, grasp_planning=GraspPlanningParams, demonstrate=DemonstrateParams
+    )
     tp = params.transfer
     captures = pd.read_parquet(args.captures)
     objects = pd.read_parquet(args.objects).set_index("object_id", drop=False)

@@ -36,7 +36,7 @@ from holigrasp.gplvm.protocol import (
 )
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import ClusteringParams
+from holigrasp.schema.uci_clustering import ClusteringParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -89,7 +89,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params).uci_clustering
+    params = stage_params(args.params, uci_clustering=ClusteringParams).uci_clustering
     data, jobs = {}, []
     for dataset in params.datasets:
         try:

@@ -24,7 +24,7 @@ from holigrasp.evaluation.uci_protocol import BALANCING, METHODS, UciSettings, e
 from holigrasp.io.schemas import UCI_RESULTS
 from holigrasp.io.tables import write_table
 from holigrasp.parallel import parallel_map
-from holigrasp.params import UciParams
+from holigrasp.schema.uci_metric import UciParams
 from holigrasp.seeding import rng_for
 
 log = logging.getLogger(__name__)
@@ -87,7 +87,7 @@ def main() -> None:
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args()
 
-    params = stage_params(args.params).uci
+    params = stage_params(args.params, uci=UciParams).uci
     jobs = []
     for dataset in params.datasets:
         try:

@@ -9,7 +9,8 @@ import pytest
 import yaml
 
 from holigrasp.parallel import parallel_map
-from holigrasp.params import ParamsError, parse_params
+from holigrasp.params import parse_params
+from holigrasp.schema.base import ParamsError
 
 from conftest import TEST_PARAMS, run_stage, segment_args
 

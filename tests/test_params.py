@@ -7,7 +7,8 @@ import copy
 import pytest
 import yaml
 
-from holigrasp.params import ParamsError, load_params, parse_params
+from holigrasp.params import load_params, parse_params
+from holigrasp.schema.base import ParamsError
 
 from conftest import ROOT
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import os
 import shutil
 import subprocess
@@ -68,3 +70,24 @@ def test_dvc_push_then_pull_restores_every_output_without_running_a_stage(tmp_pa
     assert "Running stage" not in pulled
     assert digest() == before
     assert "up to date" in dvc(work, "status", "render", "segment", "features")
+
+
+def test_exp_run_reruns_only_what_the_parameter_touches_and_comments_elsewhere_rerun_nothing(tmp_path):
+    """``dvc exp run -S segment.<param>`` reruns segment, not render; an edit to a module only the
+    report imports, or to another stage's schema, leaves render and segment up to date."""
+    work = tmp_path / "project"
+    scratch_project(work)
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run([*git, "init", "-q"], cwd=work, check=True)
+    dvc(work, "init", "-q")
+    dvc(work, "repro", "segment")
+    subprocess.run([*git, "add", "-A"], cwd=work, check=True)
+    subprocess.run([*git, "commit", "-q", "-m", "tiny run"], cwd=work, check=True)
+    ran = dvc(work, "exp", "run", "-S", "segment.dbscan_min_points=12", "segment")
+    assert "Stage 'render' didn't change" in ran and "Running stage 'segment'" in ran
+    shown = list(csv.DictReader(io.StringIO(dvc(work, "exp", "show", "--csv"))))
+    assert sorted(row["segment.dbscan_min_points"] for row in shown if row["Experiment"]) == ["12"]
+    for module in ("src/holigrasp/report/document.py", "src/holigrasp/schema/transfer.py"):
+        path = work / module
+        path.write_text(path.read_text(encoding="utf-8") + "# a comment\n", encoding="utf-8")
+    assert "up to date" in dvc(work, "status", "render", "segment")

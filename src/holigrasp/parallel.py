@@ -25,7 +25,7 @@ from typing import TypeVar
 from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
-from holigrasp.params import ParallelParams
+from holigrasp.schema.parallel import ParallelParams
 
 T = TypeVar("T")
 R = TypeVar("R")

@@ -19,13 +19,14 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from holigrasp.affordances import AFFORDANCES
 from holigrasp.catalogue.shapes import TEMPLATES, build_parts
+from holigrasp.errors import InputError
 from holigrasp.seeding import rng_for
 
 DEFAULT_CATALOGUE = Path(__file__).with_name("objects.yaml")
 MATERIALS: tuple[str, ...] = ("glass", "carton", "porcelain", "metal", "plastic", "wood")
 
 
-class CatalogueError(ValueError):
+class CatalogueError(InputError, ValueError):
     """The catalogue YAML is malformed; the message names the entry at fault."""
 
 

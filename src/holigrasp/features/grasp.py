@@ -38,7 +38,7 @@ from holigrasp.features.shape import convex_hull_volume
 from holigrasp.features.stack import Cloud, point_set_group_names, point_set_groups
 from holigrasp.grasping.grasps import Grasps
 from holigrasp.grasping.objects import principal_axes, relative_positions
-from holigrasp.params import FeatureParams
+from holigrasp.schema.features import FeatureParams
 
 GLOBAL_GROUPS = ("volume", "shape", "dimensions", "elongation", "material", "intensity")  # + fpfh_*, hog
 ANGLE_BINS = 21

@@ -35,7 +35,7 @@ from sklearn.svm import LinearSVC
 from holigrasp.camera import Intrinsics, look_at, spherical_eye
 from holigrasp.catalogue.catalogue import MATERIALS, Catalogue, PartSpec, sample_instance
 from holigrasp.features.gradients import intensity
-from holigrasp.params import MaterialParams
+from holigrasp.schema.features import MaterialParams
 from holigrasp.seeding import rng_for
 from holigrasp.sim.scene import Light, Scene
 

@@ -41,7 +41,7 @@ from holigrasp.features.material import MaterialClassifier
 from holigrasp.features.shape import PRIMITIVES, convex_hull_volume, fit_primitives
 from holigrasp.features.surface import fpfh
 from holigrasp.io.tables import read_metadata
-from holigrasp.params import FeatureParams
+from holigrasp.schema.features import FeatureParams
 
 
 def fpfh_group(radius: float) -> str:

@@ -38,7 +38,7 @@ from holigrasp.grasping.demonstrator import around
 from holigrasp.grasping.grasps import Grasps
 from holigrasp.grasping.objects import ObservedObject, shape_class
 from holigrasp.grasping.transfer import SUPPORT_UP, main_axis
-from holigrasp.params import DemonstrateParams
+from holigrasp.schema.demonstrate import DemonstrateParams
 
 AXIS_RULES: dict[tuple[str, str], str] = {
     ("store", "any"): "0.17 + 0.010 m / H (low: a constant finger clearance above the table)",

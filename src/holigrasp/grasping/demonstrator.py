@@ -38,7 +38,7 @@ from holigrasp.grasping.objects import ObservedObject, principal_axes, relative_
 from holigrasp.grasping.rules import AFFORDANCE_OF, compatibility
 from holigrasp.grasping.synthesis import SynthesisError, SynthesisSettings, synthesize
 from holigrasp.grasping.tasks import TASKS
-from holigrasp.params import DemonstrateParams
+from holigrasp.schema.demonstrate import DemonstrateParams
 
 PROPOSED_INTENT = "proposed"
 PLACEMENTS: dict[str, str] = {

@@ -18,7 +18,7 @@ from holigrasp.catalogue.shapes import build_parts
 from holigrasp.grasping.feasibility import hand_poses
 from holigrasp.grasping.grasps import Grasps
 from holigrasp.grasping.objects import pose_matrix
-from holigrasp.params import SimParams
+from holigrasp.schema.grasp_planning import SimParams
 from holigrasp.sim.gripper import GripperSettings
 from holigrasp.sim.lift import LiftSettings, Outcome, execute
 from holigrasp.sim.scene import Light

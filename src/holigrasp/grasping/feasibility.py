@@ -46,23 +46,28 @@ def raised(grasps: Grasps, clearance: float) -> Grasps:
     return Grasps(grasps.centre + lift[:, None] * [0.0, 0.0, 1.0], grasps.approach, grasps.closing, grasps.box)
 
 
-def _swept_boxes(pregrasp_m: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(low, high) corners in the TCP frame of the palm's and the two open fingers' swept volumes."""
+def _swept_boxes(pregrasp_m: float, margin_m: float = 0.0) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(low, high) corners in the TCP frame of the palm's and the two open fingers' swept volumes, grown by ``margin_m``."""
     palm_z = (-TCP_Z - pregrasp_m, -TCP_Z + 2 * PALM_HALF[2])
     finger_z = (-FINGER_HALF[2] - pregrasp_m, FINGER_HALF[2])
     inner, outer = 0.5 * MAX_WIDTH_M, 0.5 * MAX_WIDTH_M + 2 * FINGER_HALF[1]
-    return [
+    boxes = [
         (np.array([-PALM_HALF[0], -PALM_HALF[1], palm_z[0]]), np.array([PALM_HALF[0], PALM_HALF[1], palm_z[1]])),
         (np.array([-FINGER_HALF[0], inner, finger_z[0]]), np.array([FINGER_HALF[0], outer, finger_z[1]])),
         (np.array([-FINGER_HALF[0], -outer, finger_z[0]]), np.array([FINGER_HALF[0], -inner, finger_z[1]])),
     ]
+    return [(lo - margin_m, hi + margin_m) for lo, hi in boxes]
 
 
 def reachable(points: np.ndarray, grasps: Grasps, pregrasp_m: float, min_hits: int = 3,
-              table_tolerance_m: float = 0.0) -> np.ndarray:  # fmt: skip
-    """(G,) whether the open hand reaches each grasp from its pregrasp untouched (module docstring)."""
+              table_tolerance_m: float = 0.0, margin_m: float = 0.0) -> np.ndarray:  # fmt: skip
+    """(G,) whether the open hand reaches each grasp from its pregrasp untouched (module docstring).
+
+    ``margin_m`` grows the swept volumes on every side: a clearance for a cloud that is noisy or
+    misses part of the object (the hidden side of a partial view).
+    """
     poses = hand_poses(grasps)
-    boxes = _swept_boxes(pregrasp_m)
+    boxes = _swept_boxes(pregrasp_m, margin_m)
     corners = np.array([[lo[0] if i & 1 else hi[0], lo[1] if i & 2 else hi[1], lo[2] if i & 4 else hi[2]]
                         for lo, hi in boxes for i in range(8)])  # fmt: skip
     world_z = np.einsum("gj,cj->gc", poses[:, 2, :3], corners) + poses[:, 2, 3:4]

@@ -37,7 +37,7 @@ from holigrasp.features.stack import Cloud, feature_groups, stack_features
 from holigrasp.grasping.grasps import Grasps, box_masks
 from holigrasp.grasping.synthesis import SynthesisError, SynthesisSettings, synthesize
 from holigrasp.grasping.tasks import TASKS, task_problem, true_labels
-from holigrasp.params import FeatureParams
+from holigrasp.schema.features import FeatureParams
 
 POSTERIOR_K = 10  # neighbours of each class in the posterior ranking
 

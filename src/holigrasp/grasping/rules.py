@@ -44,7 +44,7 @@ import numpy as np
 from holigrasp.grasping.grasps import Grasps, box_masks
 from holigrasp.grasping.objects import ObservedObject, relative_positions
 from holigrasp.grasping.tasks import TASKS
-from holigrasp.params import TaskRuleParams
+from holigrasp.schema.demonstrate import TaskRuleParams
 
 AFFORDANCE_OF = {"Tool": "Tool", "LiftTop": "Lifting Top", "Squeeze": "Squeezing", "Pouring": "Pouring"}
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from holigrasp.grasping.feasibility import completed, raised, reachable
 from holigrasp.grasping.grasps import Grasps, box_masks
-from holigrasp.params import GraspPlanningParams
+from holigrasp.schema.grasp_planning import GraspPlanningParams
 
 
 @dataclass(frozen=True)

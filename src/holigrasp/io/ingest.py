@@ -20,12 +20,13 @@ from pathlib import Path
 import yaml
 
 from holigrasp.catalogue.catalogue import Catalogue
+from holigrasp.errors import InputError
 from holigrasp.io.capture_index import capture_row, object_row
 from holigrasp.io.mcap_capture import McapInputError, RGBDFrame, Topics, read_frames, write_capture
-from holigrasp.params import McapSourceParams
+from holigrasp.schema.render import McapSourceParams
 
 
-class IngestError(ValueError):
+class IngestError(InputError, ValueError):
     """The recordings directory or its labels cannot be used."""
 
 

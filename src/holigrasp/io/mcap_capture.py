@@ -23,6 +23,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_ros2.decoder import DecoderFactory
 
 from holigrasp.camera import Intrinsics
+from holigrasp.errors import InputError
 from holigrasp.io import ros2
 from holigrasp.io.atomic import atomic_path
 
@@ -64,7 +65,7 @@ class RGBDFrame:
     part_ids: np.ndarray | None = None
 
 
-class McapInputError(ValueError):
+class McapInputError(InputError, ValueError):
     """An MCAP recording cannot be used; the message names the file and, where known, the topic."""
 
     def __init__(self, path: str | Path, topic: str | None, problem: str) -> None:

@@ -28,7 +28,7 @@ import open3d as o3d
 
 from holigrasp.camera import back_project, transform_points
 from holigrasp.io.mcap_capture import RGBDFrame
-from holigrasp.params import SegmentParams
+from holigrasp.schema.segment import SegmentParams
 
 REASONS = ("no_depth", "no_plane", "nothing_above_plane", "too_few_points")
 

@@ -26,9 +26,9 @@ from holigrasp.grasping.tasks import (
     task_column,
 )
 from holigrasp.io.capture_index import read_capture
-from holigrasp.params import TaskRuleParams
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.report.document import Report
+from holigrasp.schema.demonstrate import TaskRuleParams
 
 METHODS = ("knn", "rlmca", "svm", "random")
 MODE_TITLES = {

@@ -95,6 +95,7 @@ def frames_figure(path: Path, categories: list[str]) -> plt.Figure | None:
 def add_transfer_section(report: Report, results_path: Path, metrics_path: Path, frames_path: Path) -> None:
     results = pd.read_parquet(results_path)
     metrics = json.loads(metrics_path.read_text())
+    settings = metrics["settings"]
     report.heading("Holistic transfer: task constraints × gripper prototypes")
     report.text(
         "Thesis §5.j–5.m. Three tasks tied to the main axis — store, pour, shake — on standing objects. The simulated "
@@ -104,9 +105,11 @@ def add_transfer_section(report: Report, results_path: Path, metrics_path: Path,
         "gripper constraint is the SE(3) cross-correlation (eq. 54–55) of a prototype's surface density (its box cloud "
         "from the prototypes stage; isotropic Gaussian on position, σ = 5 mm, and two antipodal von Mises–Fisher kernels "
         "on the normal, κ = 10) with the object's, estimated by Monte Carlo with samples from the object's density "
-        "(eq. 58). Candidate poses are grasp frames synthesized on the cloud; a (pose, prototype) pair counts only if "
-        "the open hand reaches it with that prototype's box, and poses where f_t is below 0.1 % of its largest value "
-        "are pruned before f_g is evaluated. The chosen grasp is executed in pybullet with the task's motion (pour: "
+        f"(eq. 58, {settings['samples']} samples). Candidate poses are {settings['candidates']} grasp frames "
+        "synthesized on the cloud; a (pose, prototype) pair counts only if the open hand reaches it with that "
+        f"prototype's box, its swept volume grown by {1000 * settings['reach_margin_m']:.0f} mm on every side (the "
+        "cloud, completed by its mirror image, misses part of the hidden side), and poses where f_t is below "
+        f"{100 * settings['prune']:g} % of its largest value are pruned before f_g is evaluated. The chosen grasp is executed in pybullet with the task's motion (pour: "
         "100° about the closing axis, held 1 s; shake: ±3 cm at 3 Hz for 2 s; store: set down and released, standing "
         "within 10° of upright). Choices the thesis leaves open: the main axis of an object on the table is sought "
         "among the support normal and the in-plane principal axes (a partial view tilts the free principal axis by up "

@@ -41,7 +41,9 @@ from holigrasp.grasping.demos import DemoInputError, read_recorded
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.ingest import IngestError, load_labels, read_recordings
 from holigrasp.io.mcap_capture import McapInputError
-from holigrasp.params import McapSourceParams, ParamsError, RetrainParams
+from holigrasp.schema.base import ParamsError
+from holigrasp.schema.render import McapSourceParams
+from holigrasp.schema.retrain import RetrainParams
 
 LABELS = "labels.yaml"
 IN_PROGRESS = (".part", ".tmp", ".crdownload", ".partial")

@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 from holigrasp.camera import Intrinsics, look_at, spherical_eye
 from holigrasp.catalogue.catalogue import Catalogue, Instance
 from holigrasp.io.mcap_capture import RGBDFrame
-from holigrasp.params import RenderParams
+from holigrasp.schema.render import RenderParams
 from holigrasp.seeding import rng_for
 from holigrasp.sim.scene import Light, Scene
 from holigrasp.sim.sensor import apply_colour_noise, apply_depth_model

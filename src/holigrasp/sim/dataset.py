@@ -8,7 +8,7 @@ from holigrasp.catalogue.catalogue import Catalogue, Instance, sample_instances
 from holigrasp.io.capture_index import capture_row, object_row
 from holigrasp.io.mcap_capture import write_capture
 from holigrasp.parallel import parallel_map
-from holigrasp.params import RenderParams
+from holigrasp.schema.render import RenderParams
 from holigrasp.sim.capture import simulate_capture
 
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage, special
 
-from holigrasp.params import SensorParams
+from holigrasp.schema.render import SensorParams
 
 
 def axial_sigma(z: np.ndarray, params: SensorParams) -> np.ndarray:
