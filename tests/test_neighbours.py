@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import statistics
+
 import numpy as np
 import pytest
 from scipy.stats import skew
@@ -42,6 +45,26 @@ def test_mutual_proximity_by_hand():
     # P(d(c,.) > 1) = 1/2, P(d(a,.) > 2) = 0 -> 1; a-c: P(d(a,.) > 2) = 0 -> 1
     assert mp[("c", "a")] == 1.0 and mp[("a", "c")] == 1.0
     assert mp[("c", "b")] == pytest.approx(1 - 0.0 * 0.5)
+
+
+def test_gaussian_mutual_proximity_against_the_normal_survival_by_hand():
+    """MP-Gauss: 1 − SF_a(d(a, b)) · SF_b(d(b, a)), SF the normal survival with each row's mean and sd."""
+    names = "abcd"
+    values = iter([1.0, 2.0, 6.0, 3.0, 1.0, 2.0, 1.0, 1.5, 4.0, 2.0, 5.0, 0.5])
+    d = {(a, b): next(values) for a in names for b in names if a != b}
+    row = {a: [d[(a, b)] for b in names if b != a] for a in names}
+
+    def survival(a, x):
+        mean, sd = statistics.fmean(row[a]), statistics.pstdev(row[a])
+        return 0.5 * math.erfc((x - mean) / (sd * math.sqrt(2)))
+
+    mp = mutual_proximity(d, gaussian=True)
+    for (a, b), value in d.items():
+        assert mp[(a, b)] == pytest.approx(1.0 - survival(a, value) * survival(b, d[(b, a)]), rel=1e-12)
+    empirical = mutual_proximity(d)
+    tied = [(a, b) for (a, b) in d if empirical[(a, b)] == 1.0]
+    unordered = {frozenset(p) for p in tied}  # MP is symmetric
+    assert len(unordered) > 1 and len({round(mp[tuple(p)], 12) for p in unordered}) == len(unordered)  # not tied
 
 
 def test_all_pairs_kl_is_the_closed_form_pair_by_pair():

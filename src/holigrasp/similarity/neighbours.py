@@ -24,7 +24,11 @@ Variants of the divergence, all on the same Gaussians' ingredients:
 ``symmetric_mp``,      those two rescaled by mutual proximity (Schnitzer et al. 2012), the standard
 ``pooled_mp``          hub reduction: MP(a, b) = 1 − P(d(a, ·) > d(a, b)) · P(d(b, ·) > d(b, a)), the
                        probabilities empirical over each label's row, so b is near a only if each
-                       is among the other's nearer labels.
+                       is among the other's nearer labels;
+``symmetric_mpg``,     the same with the Gaussian form of mutual proximity (Schnitzer et al.'s
+``pooled_mpg``         MP-Gauss): each row's divergences to the other labels modelled as a normal
+                       distribution, P(d(a, ·) > x) its survival function. It keeps how much
+                       nearer a neighbour is, where the empirical form keeps only the rank (and ties).
 
 The default is chosen by a rule written before looking at which variant wins: among the
 variants whose largest k-occurrence is at most :data:`MAX_OCCURRENCE` and whose overlap with
@@ -37,11 +41,11 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
-from scipy.stats import skew
+from scipy.stats import norm, skew
 
 from holigrasp.similarity.gaussian import Gaussian, fit_gaussian, nearest_neighbours
 
-VARIANTS = ("kl", "kl_normalised", "symmetric", "pooled", "symmetric_mp", "pooled_mp")
+VARIANTS = ("kl", "kl_normalised", "symmetric", "pooled", "symmetric_mp", "pooled_mp", "symmetric_mpg", "pooled_mpg")
 MAX_OCCURRENCE = 8  # a label among the k nearest of at most this many rows (issue target for 23 labels)
 
 
@@ -63,8 +67,9 @@ def all_divergences(samples: dict[str, np.ndarray], covariance: str) -> dict[str
     out = {"kl": all_pairs_kl(raw), "kl_normalised": all_pairs_kl(scaled),
            "pooled": all_pairs_kl({a: Gaussian(g.mean, pooled, g.shrinkage) for a, g in scaled.items()})}  # fmt: skip
     out["symmetric"] = {(a, b): 0.5 * (v + out["kl_normalised"][(b, a)]) for (a, b), v in out["kl_normalised"].items()}
-    out["symmetric_mp"] = mutual_proximity(out["symmetric"])
-    out["pooled_mp"] = mutual_proximity(out["pooled"])
+    for base in ("symmetric", "pooled"):
+        out[f"{base}_mp"] = mutual_proximity(out[base])
+        out[f"{base}_mpg"] = mutual_proximity(out[base], gaussian=True)
     return {v: out[v] for v in VARIANTS}
 
 
@@ -86,14 +91,24 @@ def _ridged(g: Gaussian) -> Gaussian:
     return Gaussian(g.mean, g.covariance + ridge * np.eye(dim), g.shrinkage)
 
 
-def mutual_proximity(divergence: dict[tuple[str, str], float]) -> dict[tuple[str, str], float]:
-    """MP(a, b) = 1 − P(d(a, ·) > d(a, b)) · P(d(b, ·) > d(b, a)) with each row's empirical distribution."""
+def mutual_proximity(divergence: dict[tuple[str, str], float], gaussian: bool = False) -> dict[tuple[str, str], float]:
+    """MP(a, b) = 1 − P(d(a, ·) > d(a, b)) · P(d(b, ·) > d(b, a)), each row's distribution over the other labels
+    empirical, or (``gaussian``) the normal with the row's mean and standard deviation (MP-Gauss)."""
     rows: dict[str, list[float]] = {}
     for (a, _), value in divergence.items():
         rows.setdefault(a, []).append(value)
     row = {a: np.array(v) for a, v in rows.items()}
-    return {(a, b): 1.0 - float((row[a] > d).mean()) * float((row[b] > divergence[(b, a)]).mean())
-            for (a, b), d in divergence.items()}  # fmt: skip
+    if gaussian:
+        moments = {a: (float(v.mean()), max(float(v.std()), np.finfo(float).tiny)) for a, v in row.items()}
+
+        def beyond(a: str, x: float) -> float:
+            return float(norm.sf(x, *moments[a]))
+    else:
+
+        def beyond(a: str, x: float) -> float:
+            return float((row[a] > x).mean())
+
+    return {(a, b): 1.0 - beyond(a, d) * beyond(b, divergence[(b, a)]) for (a, b), d in divergence.items()}
 
 
 def all_pairs_kl(gaussians: dict[str, Gaussian]) -> dict[tuple[str, str], float]:
