@@ -4,8 +4,20 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sklearn.metrics import f1_score
+from sklearn.model_selection import StratifiedKFold
 
-from holigrasp.evaluation.protocol import ProtocolSettings, evaluate_baseline, evaluate_rlmca, splits
+from holigrasp.evaluation.protocol import (
+    ProtocolSettings,
+    StandardisedFolds,
+    _f1,
+    _rlmca,
+    cross_validate_transform,
+    evaluate_baseline,
+    evaluate_rlmca,
+    fold_targets,
+    splits,
+)
 
 pytestmark = pytest.mark.unit
 SETTINGS = ProtocolSettings(k=3, n_components=2, c_grid=(1.0,), lam_grid=(0.0, 300.0), cv_folds=3, max_iter=60,
@@ -83,3 +95,42 @@ def test_too_few_positives_is_a_clear_error():
     train, test = np.arange(3, len(y)), np.arange(3)
     with pytest.raises(ValueError, match="the training part has 2 positives .* needs at least 4 of each"):
         evaluate_rlmca(X, y, train, test, groups, SETTINGS, False, seed=0)
+
+
+def test_f1_from_counts_is_scikit_learns_to_the_bit():
+    rng = np.random.default_rng(3)
+    for n in (1, 7, 50, 333):
+        truth, guess = rng.integers(0, 2, n), rng.integers(0, 2, n)
+        assert _f1(truth, guess) == f1_score(truth, guess, zero_division=0.0)
+    nothing = np.zeros(5, int)
+    assert _f1(nothing, nothing) == f1_score(nothing, nothing, zero_division=0.0) == 0.0
+
+
+def test_sharing_the_standardised_folds_gives_what_each_whole_pipeline_fit_gives():
+    """The reference: every setting's whole pipeline (scaler included) fitted on each fold's raw rows."""
+    X, y, groups = grouped_problem(seed=4)
+    train = np.arange(len(y))
+    folds = list(StratifiedKFold(3, shuffle=True, random_state=0).split(X, y))
+    grid = [{"c": c, "lam": lam} for c in (0.5, 2.0) for lam in (0.0, 300.0)]
+
+    def make(setting, _):
+        return _rlmca(SETTINGS, setting["c"], setting["lam"], "random", SETTINGS.max_iter_cv, 0)
+
+    targets = fold_targets(y, SETTINGS.k)
+    chosen, score, init = cross_validate_transform(make, grid, X, y, folds, _f1, lambda _: True, targets)
+    pooled = []
+    for setting in grid:
+        truth, pred = [], []
+        for a, b in folds:
+            model = make(setting, y[a]).fit(X[a], y[a])
+            truth.append(y[b])
+            pred.append(model.predict(X[b]))
+        pooled.append(_f1(np.concatenate(truth), np.concatenate(pred)))
+    assert chosen == int(np.argmax(pooled)) and score == max(pooled)
+    prepared = StandardisedFolds(X[train], folds)
+    for f, (a, b) in enumerate(folds):
+        whole = make(grid[0], y[a]).fit(X[a], y[a])
+        A, B = prepared.scaled(f)
+        rest = make(grid[0], y[a])[1:].fit(A, y[a], rlmca__targets=targets(A, a))
+        assert np.array_equal(whole[-2].components_, rest[-2].components_)
+        assert np.array_equal(whole.predict(X[b]), rest.predict(B))

@@ -36,7 +36,6 @@ import pandas as pd
 from sklearn.decomposition import PCA
 from sklearn.dummy import DummyClassifier
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.metrics import accuracy_score, f1_score
 from sklearn.model_selection import ShuffleSplit, StratifiedGroupKFold, StratifiedKFold, StratifiedShuffleSplit
 from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline
@@ -104,8 +103,21 @@ def _folds(y, groups, n_folds, seed, grouped):
     return list(StratifiedKFold(n_splits=n_folds, shuffle=True, random_state=seed).split(np.zeros(len(y)), y))
 
 
+def _counts(y_true, y_pred) -> tuple[int, int, int]:
+    """(true positives, false positives, false negatives) of 0/1 labels, positive = 1."""
+    truth, guess = np.asarray(y_true) == 1, np.asarray(y_pred) == 1
+    return int((truth & guess).sum()), int((~truth & guess).sum()), int((truth & ~guess).sum())
+
+
+def _f1(y_true, y_pred) -> float:
+    """F1 of the positive class, 0 when nothing is positive: 2 tp / (2 tp + fp + fn), scikit-learn's
+    ``f1_score(..., zero_division=0)`` to the last bit (the same integers, one division), without its validation."""
+    tp, fp, fn = _counts(y_true, y_pred)
+    return 2 * tp / (2 * tp + fp + fn) if tp + fp + fn else 0.0
+
+
 def _scores(y_true, y_pred) -> dict[str, float]:
-    return {"f1": float(f1_score(y_true, y_pred, zero_division=0.0)), "accuracy": float(accuracy_score(y_true, y_pred))}
+    return {"f1": _f1(y_true, y_pred), "accuracy": float(np.mean(np.asarray(y_true) == np.asarray(y_pred)))}
 
 
 def _rlmca(settings: ProtocolSettings, c: float, lam: float, init, max_iter: int, seed: int) -> Pipeline:
@@ -118,19 +130,55 @@ def _trainable(y: np.ndarray, k: int) -> bool:
     return len(np.unique(y)) == 2 and np.bincount(y.astype(int)).min() >= k + 1
 
 
-def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, targets=None):
+class StandardisedFolds:
+    """The cross-validation folds of one training part, each fold's rows standardised once and shared.
+
+    Fold f's training rows standardised on themselves, its test rows by the same scaler — what
+    every pipeline that starts with a ``StandardScaler`` computes when fitted on the fold — and, on
+    demand, both projected on the fold's leading principal components (the baselines' PCA grid).
+    Every setting of RLMCA's grid and both baselines of a split read the same arrays instead of
+    each refitting the scaler and the PCA: the same numbers, computed once.
+    """
+
+    def __init__(self, X: np.ndarray, folds: list[tuple[np.ndarray, np.ndarray]]):
+        self.X, self.folds = X, folds
+        self._scaled: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._projected: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+
+    def scaled(self, f: int) -> tuple[np.ndarray, np.ndarray]:
+        """(training rows, test rows) of fold ``f``, standardised by the training rows' scaler."""
+        if f not in self._scaled:
+            a, b = self.folds[f]
+            scaler = StandardScaler().fit(self.X[a])
+            self._scaled[f] = (scaler.transform(self.X[a]), scaler.transform(self.X[b]))
+        return self._scaled[f]
+
+    def projected(self, f: int, dim: int) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`scaled` of fold ``f`` projected on the ``dim`` leading components of its training rows' PCA."""
+        if (f, dim) not in self._projected:
+            A, B = self.scaled(f)
+            pca = PCA(n_components=dim, svd_solver="covariance_eigh").fit(A)
+            self._projected[(f, dim)] = (pca.transform(A), pca.transform(B))
+        return self._projected[(f, dim)]
+
+
+def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, targets=None, prepared=None):
     """Pick a metric-learning setting by pooled out-of-fold ``score``; keep the best fold's transform.
 
-    ``make(setting, y)`` builds a pipeline, to be fit on labels ``y``, whose second-to-last step
-    has ``components_`` (the transform) and whose last step classifies; folds whose training part is not
-    ``trainable(y)`` are skipped. ``targets(rows)``, optional, gives the target neighbours of a
-    fold's training rows, computed once per fold and passed to every setting's fit (they do not
-    depend on the setting). Ties go to the earlier setting in ``grid``. Returns (index of
-    the chosen setting, its pooled score, init) where init is the ``components_`` of the single
-    fold model that scored best among the settings with the chosen setting's ``n_components``
-    (the initialisation protocol of §3.d.1; ties to the earlier setting, then the earlier fold),
-    or "random" when no fold could be trained.
+    ``make(setting, y)`` builds a pipeline, to be fit on labels ``y``, that starts with a
+    ``StandardScaler``, whose second-to-last step has ``components_`` (the transform) and whose
+    last step classifies; each fold is standardised once (``prepared``, a :class:`StandardisedFolds`
+    of ``X`` and ``folds``, made here if not given) and the rest of every setting's pipeline is fit
+    on it, which is what fitting the whole pipeline computes. Folds whose training part is not
+    ``trainable(y)`` are skipped. ``targets(A, rows)``, optional, gives the target neighbours of a
+    fold's standardised training rows ``A`` (``X[rows]`` standardised), computed once per fold and
+    passed to every setting's fit (they do not depend on the setting). Ties go to the earlier
+    setting in ``grid``. Returns (index of the chosen setting, its pooled score, init) where init
+    is the ``components_`` of the single fold model that scored best among the settings with the
+    chosen setting's ``n_components`` (the initialisation protocol of §3.d.1; ties to the earlier
+    setting, then the earlier fold), or "random" when no fold could be trained.
     """
+    prepared = StandardisedFolds(X, folds) if prepared is None else prepared
     best_fold = {}  # n_components -> (fold score, (setting, fold) order, components)
     truth = [[] for _ in grid]
     pred = [[] for _ in grid]
@@ -139,11 +187,15 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
         for f, (a, b) in enumerate(folds):
             if not trainable(y[a]):
                 continue
-            shared = None if targets is None else targets(a)
+            A, B = prepared.scaled(f)
+            shared = None if targets is None else targets(A, a)
             for s, setting in enumerate(grid):
                 model = make(setting, y[a])
-                model.fit(X[a], y[a], **({} if shared is None else {f"{model.steps[-2][0]}__targets": shared}))
-                p = model.predict(X[b])
+                if not isinstance(model[0], StandardScaler):
+                    raise TypeError(f"cross_validate_transform: the pipeline must start with a StandardScaler: {model}")
+                rest = model[1:]  # the same step objects: fitting it fits the model's transform
+                rest.fit(A, y[a], **({} if shared is None else {f"{rest.steps[-2][0]}__targets": shared}))
+                p = rest.predict(B)
                 truth[s].append(y[b])
                 pred[s].append(p)
                 fold_score = score(y[b], p)
@@ -157,44 +209,37 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
     return chosen, float(pooled[chosen]), init
 
 
-def fold_targets(X, y, k: int, groups=None):
-    """``rows -> (len(rows), k)`` target neighbours of the standardised rows, as RLMCA's fit would find them.
-
-    The pipelines of :func:`cross_validate_transform` standardise first; the same scaler on the
-    same rows gives the same data, so the targets equal the ones each fit would compute.
-    """
-    return lambda rows: target_neighbours(StandardScaler().fit_transform(X[rows]), y[rows], k,
-                                          None if groups is None else groups[rows])  # fmt: skip
-
-
-def _f1(y_true, y_pred) -> float:
-    return float(f1_score(y_true, y_pred, zero_division=0.0))
+def fold_targets(y, k: int, groups=None):
+    """``(A, rows) -> (len(rows), k)`` target neighbours of ``A``, the rows standardised, as RLMCA's fit would find
+    them (the pipelines standardise first)."""
+    return lambda A, rows: target_neighbours(A, y[rows], k, None if groups is None else groups[rows])
 
 
 def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, grouped: bool, seed: int,
-                   target_groups=None) -> dict:  # fmt: skip
+                   target_groups=None, prepared: StandardisedFolds | None = None) -> dict:  # fmt: skip
     """Cross-validate c and λ, fit from the best fold's transform, score on the test part.
 
     ``target_groups`` (all samples' objects), optional: RLMCA takes its target neighbours from
-    other objects (:meth:`holigrasp.metric.rlmca.RLMCA.fit`).
+    other objects (:meth:`holigrasp.metric.rlmca.RLMCA.fit`). ``prepared``, optional: the
+    training part's folds already standardised (:func:`evaluate_split` shares them with the baselines).
     """
     Xt, yt, gt = X[train], y[train], groups[train]
     if not _trainable(yt, settings.k):
         counts = np.bincount(yt.astype(int), minlength=2).tolist()
         raise ValueError(f"the training part has {counts[1]} positives and {counts[0]} negatives; "
                          f"RLMCA with k={settings.k} needs at least {settings.k + 1} of each")  # fmt: skip
-    folds = _folds(yt, gt, settings.cv_folds, seed, grouped)
+    prepared = StandardisedFolds(Xt, _folds(yt, gt, settings.cv_folds, seed, grouped)) if prepared is None else prepared
     grid = [{"c": c, "lam": lam} for c, lam in product(settings.c_grid, settings.lam_grid)]
-    targets = fold_targets(Xt, yt, settings.k, None if target_groups is None else target_groups[train])
+    targets = fold_targets(yt, settings.k, None if target_groups is None else target_groups[train])
     chosen, cv_f1, init = cross_validate_transform(
         lambda s, _: _rlmca(settings, s["c"], s["lam"], "random", settings.max_iter_cv, seed),
-        grid, Xt, yt, folds, _f1, lambda labels: _trainable(labels, settings.k), targets,
+        grid, Xt, yt, prepared.folds, _f1, lambda labels: _trainable(labels, settings.k), targets, prepared,
     )  # fmt: skip
     c_best, lam_best = grid[chosen]["c"], grid[chosen]["lam"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         final = _rlmca(settings, c_best, lam_best, init, settings.max_iter, seed)
-        final.fit(Xt, yt, rlmca__targets=targets(np.arange(len(yt))))
+        final.fit(Xt, yt, rlmca__targets=targets(StandardScaler().fit_transform(Xt), np.arange(len(yt))))
     rlmca = final.named_steps["rlmca"]
     return {
         **_scores(y[test], final.predict(X[test])),
@@ -210,32 +255,31 @@ def _classifier(kind: str, settings: ProtocolSettings):
     return SquaredHingeSVC(C=settings.svm_c)  # LinearSVC's objective, solved by L-BFGS
 
 
-def evaluate_baseline(
-    X, y, train, test, groups, kind: str, settings: ProtocolSettings, grouped: bool, seed: int
-) -> dict:
+def evaluate_baseline(X, y, train, test, groups, kind: str, settings: ProtocolSettings, grouped: bool, seed: int,
+                      prepared: StandardisedFolds | None = None) -> dict:  # fmt: skip
     """kNN (k as RLMCA) or linear SVM with the PCA dimension (0 = none) chosen by cross-validation.
 
     Per fold one PCA (eigendecomposition of the covariance) with the largest dimension of the grid is fitted and every
-    smaller dimension takes its leading components, which equals fitting each dimension alone.
+    smaller dimension takes its leading components, which equals fitting each dimension alone. ``prepared``,
+    optional: the training part's folds already standardised and projected, shared by the methods of a split.
     """
     Xt, yt, gt = X[train], y[train], groups[train]
-    folds = _folds(yt, gt, settings.cv_folds, seed, grouped)
+    prepared = StandardisedFolds(Xt, _folds(yt, gt, settings.cv_folds, seed, grouped)) if prepared is None else prepared
+    folds = prepared.folds
     max_dim = min(X.shape[1], 20)
     dims = [d for d in settings.pca_grid if d <= max_dim and all(d <= len(a) for a, _ in folds)]
     truth, pred = [], {dim: [] for dim in dims}
-    for a, b in folds:
+    for f, (a, b) in enumerate(folds):
         if len(np.unique(yt[a])) < 2:
             continue
-        scaler = StandardScaler().fit(Xt[a])
-        A, B = scaler.transform(Xt[a]), scaler.transform(Xt[b])
+        A, B = prepared.scaled(f)
         if max(dims) > 0:
-            pca = PCA(n_components=max(dims), svd_solver="covariance_eigh").fit(A)
-            PA, PB = pca.transform(A), pca.transform(B)
+            PA, PB = prepared.projected(f, max(dims))
         truth.append(yt[b])
         for dim in dims:
             train_part, test_part = (A, B) if dim == 0 else (PA[:, :dim], PB[:, :dim])
             pred[dim].append(_classifier(kind, settings).fit(train_part, yt[a]).predict(test_part))
-    pooled = {dim: f1_score(np.concatenate(truth), np.concatenate(pred[dim]), zero_division=0.0) if truth else -1.0
+    pooled = {dim: _f1(np.concatenate(truth), np.concatenate(pred[dim])) if truth else -1.0
               for dim in dims}  # fmt: skip
     best = max(dims, key=lambda d: (pooled[d], -d))
     steps = [("scale", StandardScaler())] + (
@@ -291,10 +335,12 @@ def evaluate_split(job: SplitJob) -> tuple[list[dict], np.ndarray]:
     """Every method of ``job`` on its split: result rows (``label``, ``mode``, ``split``, ``method``, scores,
     chosen parameters) and RLMCA's learned L. ValueError if RLMCA cannot be trained on the split."""
     grouped = job.mode in GROUPED_MODES
+    Xt, yt, gt = job.X[job.train], job.y[job.train], job.groups[job.train]
+    prepared = StandardisedFolds(Xt, _folds(yt, gt, job.settings.cv_folds, job.seed, grouped))  # shared by the methods
     base = {"label": job.label, "mode": job.mode, "split": job.index, "positives": int(job.y.sum()),
             "negatives": int(len(job.y) - job.y.sum())}  # fmt: skip
     rlmca = evaluate_rlmca(job.X, job.y, job.train, job.test, job.groups, job.settings, grouped, job.seed,
-                           job.target_groups)  # fmt: skip
+                           job.target_groups, prepared)  # fmt: skip
     components = rlmca.pop("components")
     rows = []
     for method in job.methods:
@@ -304,7 +350,7 @@ def evaluate_split(job: SplitJob) -> tuple[list[dict], np.ndarray]:
             scores = evaluate_random(job.y, job.train, job.test, job.seed)
         else:
             scores = evaluate_baseline(job.X, job.y, job.train, job.test, job.groups, method, job.settings, grouped,
-                                       job.seed)  # fmt: skip
+                                       job.seed, prepared)  # fmt: skip
         rows.append({**base, "method": method, **scores})
     return rows, components
 

@@ -87,14 +87,15 @@ def _lmca(settings: UciSettings, seed: int, balanced: bool, init="random", max_i
 
 def _fit_selected(X, y, folds, grid, settings: UciSettings, seed: int, balanced: bool, score) -> tuple[Pipeline, dict]:
     """Cross-validate over ``grid`` with the cheap fits, then fit the chosen setting from the best fold's L."""
-    targets = fold_targets(X, y, settings.k)
+    targets = fold_targets(y, settings.k)
     chosen, _, init = cross_validate_transform(
         _lmca(settings, seed, balanced), grid, X, y, folds, score, _trainable(settings.k), targets
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         final = _lmca(settings, seed, balanced, init, settings.max_iter)(grid[chosen], y)
-        return final.fit(X, y, metric__targets=targets(np.arange(len(y)))), grid[chosen]
+        final.fit(X, y, metric__targets=targets(StandardScaler().fit_transform(X), np.arange(len(y))))
+        return final, grid[chosen]
 
 
 def pair_scale(y: np.ndarray, k: int) -> float:

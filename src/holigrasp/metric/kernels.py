@@ -65,6 +65,7 @@ def _margin_loss_grad(Z, targets, labels, weights, pull, push, smooth, class_sta
             if dist > d_max:
                 d_max = dist
         if push > 0.0:
+            pw = push * w
             reach = d_max + 1.0
             half_width = np.sqrt(reach)
             for c in range(n_classes):
@@ -80,19 +81,18 @@ def _margin_loss_grad(Z, targets, labels, weights, pull, push, smooth, class_sta
                         continue
                     coef_l = 0.0
                     for s in range(k):
+                        # branch-free hinge: slope = h'(margin); for the smooth one h = slope · (margin − slope / 2),
+                        # which is ½ margin² on (0, 1) and margin − ½ above, bit for bit (margin − margin / 2 is exact)
                         margin = d_target[s] - dist + 1.0
-                        if margin <= 0.0:
-                            continue
                         if smooth:
-                            if margin < 1.0:
-                                h, dh = 0.5 * margin * margin, margin
-                            else:
-                                h, dh = margin - 0.5, 1.0
+                            slope = min(max(margin, 0.0), 1.0)
+                            h = slope * (margin - 0.5 * slope)
                         else:
-                            h, dh = margin, 1.0
-                        value += push * w * h
-                        coef_target[s] += push * w * dh
-                        coef_l += push * w * dh
+                            slope = 1.0 if margin > 0.0 else 0.0
+                            h = slope * margin
+                        value += pw * h
+                        coef_target[s] += pw * slope
+                        coef_l += pw * slope
                     if coef_l != 0.0:
                         for a in range(d):
                             g = 2.0 * coef_l * (Z[i, a] - Z[imp, a])

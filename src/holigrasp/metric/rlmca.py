@@ -79,19 +79,26 @@ def target_neighbours(X: np.ndarray, y: np.ndarray, k: int, groups: np.ndarray |
 
     With ``groups``, same-class points of *other* groups come first (nearest first), and points
     of the point's own group only fill the slots that other groups cannot. Ties go to the lower
-    index.
+    index. Distances are computed class by class (a class's N_c × N_c block, not N × N).
+    ValueError if a class has k members or fewer.
     """
-    dist = squared_distances(X)
-    invalid = y[:, None] != y[None, :]
-    np.fill_diagonal(invalid, True)
-    if groups is not None:  # own-group candidates rank after every other-group one
-        own = np.asarray(groups)[:, None] == np.asarray(groups)[None, :]
-        dist = np.where(own, dist + (dist.max() + 1.0), dist)
-    dist[invalid] = np.inf
-    nearest = np.argpartition(dist, k - 1, axis=1)[:, :k] if k < len(y) else np.argsort(dist, axis=1)[:, :k]
-    rows = np.arange(len(y))[:, None]
-    order = np.lexsort((nearest, dist[rows, nearest]), axis=1)
-    return nearest[rows, order]
+    y = np.asarray(y)
+    out = np.empty((len(y), k), dtype=np.int64)
+    for label in np.unique(y):
+        members = np.flatnonzero(y == label)
+        if len(members) <= k:
+            raise too_small(label, len(members), k)
+        dist = squared_distances(X[members])
+        if groups is not None:  # own-group candidates rank after every other-group one
+            g = np.asarray(groups)[members]
+            own = g[:, None] == g[None, :]
+            dist = np.where(own, dist + (dist.max() + 1.0), dist)
+        np.fill_diagonal(dist, np.inf)
+        nearest = np.argpartition(dist, k - 1, axis=1)[:, :k]
+        rows = np.arange(len(members))[:, None]
+        order = np.lexsort((nearest, dist[rows, nearest]), axis=1)
+        out[members] = members[nearest[rows, order]]
+    return out
 
 
 def pair_weighted_gradient(Z: np.ndarray, X: np.ndarray, A: np.ndarray) -> np.ndarray:
@@ -229,6 +236,12 @@ def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: fl
     return best.ravel(), max_iter, False
 
 
+def too_small(label, count: int, k: int) -> ValueError:
+    """The error for a class with too few members to have k target neighbours besides each point."""
+    label = label.item() if isinstance(label, np.generic) else label
+    return ValueError(f"class {label!r} has {count} members; k={k} target neighbours need at least {k + 1}")
+
+
 def neighbour_classes(y: np.ndarray, k: int, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(classes, index of each label, class sizes); ValueError unless every class has k + 1 members.
 
@@ -240,9 +253,7 @@ def neighbour_classes(y: np.ndarray, k: int, method: str) -> tuple[np.ndarray, n
         raise ValueError(f"{method} needs at least two classes; y has only {classes.tolist()}")
     small = [(cls, int(cnt)) for cls, cnt in zip(classes, counts, strict=True) if cnt < k + 1]
     if small:
-        cls, cnt = small[0]
-        label = cls.item() if isinstance(cls, np.generic) else cls
-        raise ValueError(f"class {label!r} has {cnt} members; k={k} target neighbours need at least {k + 1}")
+        raise too_small(*small[0], k)
     return classes, y_idx, counts
 
 
