@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from holigrasp.grasping.feasibility import completed, reachable
+from holigrasp.grasping.feasibility import completed, reachable_per_box
 from holigrasp.grasping.synthesis import settings_from, synthesize
 from holigrasp.grasping.transfer import SUPPORT_UP, SurfaceDensity, TaskConstraint, choose, grasp_frames, main_axis
 from holigrasp.params import load_params
@@ -54,8 +54,7 @@ def run() -> dict:
         constraint = TaskConstraint.from_demonstrations(source.relative_position, source.axis_length_m, source.extent_m)
         values = constraint((candidates.centre @ axis - lo) / (hi - lo))
         whole = completed(arrays["points"], camera[:3, 3])
-        feasible = np.stack([reachable(whole, replace(candidates, box=np.tile(b, (len(candidates), 1))),
-                                       gp.sim.pregrasp_m) for b in boxes])  # fmt: skip
+        feasible = reachable_per_box(whole, candidates, np.asarray(boxes), gp.sim.pregrasp_m, tp.reach_margin_m)
         samples = SurfaceDensity(arrays["points"], arrays["normals"], tp.sigma_m, tp.kappa).sample(tp.samples, rng)
         cases.append((values, grasp_frames(candidates), samples, feasible))
 

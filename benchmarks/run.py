@@ -21,6 +21,7 @@ import bench_prototypes  # noqa: E402
 import bench_retrain  # noqa: E402
 import bench_transfer  # noqa: E402
 import bench_uci  # noqa: E402
+import stage_times  # noqa: E402
 
 import bench_render  # noqa: E402
 
@@ -34,6 +35,7 @@ BENCHMARKS = [
     bench_prototypes,
     bench_transfer,
     bench_retrain,
+    stage_times,
 ]
 
 

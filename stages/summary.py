@@ -46,17 +46,24 @@ FIGURES = {
 }
 
 
-def figure(metrics_dir: Path, stem: str, key: str) -> float:
-    """The number at dotted ``key`` of ``<metrics_dir>/<stem>.json`` (a StageError naming what is missing)."""
+def lookup(metrics_dir: Path, stem: str, key: str):
+    """The value at dotted ``key`` ("" for the whole file) of ``<metrics_dir>/<stem>.json`` (a StageError naming
+    what is missing)."""
     path = metrics_dir / f"{stem}.json"
     try:
         value = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as exc:
         raise StageError(f"{path}: cannot read: {exc}") from exc
-    for part in key.split("."):
+    for part in key.split(".") if key else ():
         if not isinstance(value, dict) or part not in value:
             raise StageError(f"{path}: no metric {key!r} (missing {part!r})")
         value = value[part]
+    return value
+
+
+def figure(metrics_dir: Path, stem: str, key: str) -> float:
+    """The number at dotted ``key`` of ``<metrics_dir>/<stem>.json``, rounded to 3 decimals."""
+    path, value = metrics_dir / f"{stem}.json", lookup(metrics_dir, stem, key)
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         raise StageError(f"{path}: {key} is {value!r}, not a number")
     return round(float(value), 3)
@@ -83,11 +90,13 @@ def mean_f1_by_method(results: Path, label: str) -> list[dict]:
 
 def by_dataset(metrics_dir: Path, stem: str, key: str, value: str | None) -> list[dict]:
     """One record per dataset of ``<stem>.json`` at ``key``: every method's number (``value`` inside it, if given)."""
-    node = json.loads((metrics_dir / f"{stem}.json").read_text(encoding="utf-8"))
-    for part in key.split(".") if key else ():
-        node = node[part]
-    return [{"dataset": dataset, **{m: v if value is None else v[value] for m, v in methods.items()}}
-            for dataset, methods in node.items()]  # fmt: skip
+    node = lookup(metrics_dir, stem, key)
+    try:
+        return [{"dataset": dataset, **{m: v if value is None else v[value] for m, v in methods.items()}}
+                for dataset, methods in node.items()]  # fmt: skip
+    except (AttributeError, KeyError, TypeError) as exc:
+        raise StageError(f"{metrics_dir / f'{stem}.json'}: {key or 'the file'} is not dataset -> method -> "
+                         f"{value or 'number'} ({exc!r})") from exc  # fmt: skip
 
 
 def iou_histogram(quality: Path, width: float = 0.05) -> list[dict]:
@@ -106,15 +115,12 @@ def write_records(path: Path, records: list[dict]) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
-    parser.add_argument("--metrics-dir", type=Path, default=Path("data/metrics"),
-                        help="folder of the stages' metrics files (default: %(default)s)")  # fmt: skip
-    parser.add_argument("--summary", type=Path, default=Path("data/metrics/summary.json"),
-                        help="the headline file written (default: %(default)s)")  # fmt: skip
-    parser.add_argument("--affordance-results", type=Path, default=Path("data/affordances/results.parquet"))
-    parser.add_argument("--task-results", type=Path, default=Path("data/tasks/results.parquet"))
-    parser.add_argument("--quality", type=Path, default=Path("data/interim/segment_quality.parquet"))
-    parser.add_argument("--plots", type=Path, default=Path("data/plots"),
-                        help="folder the plots' data is written to (default: %(default)s)")  # fmt: skip
+    parser.add_argument("--metrics-dir", type=Path, required=True, help="folder of the stages' metrics files")
+    parser.add_argument("--summary", type=Path, required=True, help="the headline file written")
+    parser.add_argument("--affordance-results", type=Path, required=True, help="the affordances stage's results")
+    parser.add_argument("--task-results", type=Path, required=True, help="the tasks stage's results")
+    parser.add_argument("--quality", type=Path, required=True, help="the segment stage's per-capture quality")
+    parser.add_argument("--plots", type=Path, required=True, help="folder the plots' data is written to")
     args = parser.parse_args()
     headline = summarise(args.metrics_dir)
     args.plots.mkdir(parents=True, exist_ok=True)

@@ -38,7 +38,7 @@ from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.grasping.axis_demonstrator import demonstrate_on_axis
 from holigrasp.grasping.demos import pose_columns
 from holigrasp.grasping.execution import CapturedObject, camera_view, lift_settings
-from holigrasp.grasping.feasibility import completed, reachable
+from holigrasp.grasping.feasibility import completed, reachable_per_box
 from holigrasp.grasping.grasps import Grasps
 from holigrasp.grasping.objects import observe
 from holigrasp.grasping.synthesis import SynthesisError, settings_from, synthesize
@@ -176,8 +176,8 @@ def infer_capture(job) -> tuple[list[dict], list]:
     densities = [SurfaceDensity(p, n, tp.sigma_m, tp.kappa) for p, n, _ in prototypes]
     frames = grasp_frames(candidates)
     whole = completed(arrays["points"], camera_in_support[:3, 3])
-    feasible = np.stack([reachable(whole, replace(candidates, box=np.tile(box, (len(candidates), 1))), gp.sim.pregrasp_m,
-                                   margin_m=tp.reach_margin_m) for _, _, box in prototypes])  # fmt: skip
+    feasible = reachable_per_box(whole, candidates, np.array([box for _, _, box in prototypes]), gp.sim.pregrasp_m,
+                                 tp.reach_margin_m)  # fmt: skip
     started = time.perf_counter()
     scores = gripper_scores(densities, frames, samples, feasible)  # f_g of every feasible pair, once for all tasks
     all_poses_s = time.perf_counter() - started
@@ -293,8 +293,8 @@ def summary(results: pd.DataFrame, held: pd.Series, params, categories: list[str
         "skipped_captures": skipped,
         "outcomes": {a: inferred[inferred.ablation == a].outcome.value_counts().to_dict() for a in ABLATIONS},
         "pruning_keeps": round(float(kept / feasible), 4) if feasible else None,  # of the feasible (pose, prototype) pairs
-        "settings": {"candidates": params.transfer.candidates, "samples": params.transfer.samples,
-                     "prune": params.transfer.prune, "reach_margin_m": params.transfer.reach_margin_m},
+        "settings": {k: getattr(params.transfer, k) for k in ("candidates", "samples", "prune", "reach_margin_m",
+                                                               "sigma_m", "kappa")},
         "timing": {"ms_per_inferred_grasp": round(1000 * float(timed.seconds.median()), 1) if len(timed) else None,
                    "ms_without_pruning": round(1000 * float(unpruned.seconds.median()), 1) if len(unpruned) else None,
                    "note": "wall-clock, the only figures here that differ between runs"},

@@ -179,6 +179,8 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
     setting, then the earlier fold), or "random" when no fold could be trained.
     """
     prepared = StandardisedFolds(X, folds) if prepared is None else prepared
+    if prepared.folds is not folds or prepared.X.shape != np.shape(X):
+        raise ValueError("cross_validate_transform: prepared must standardise these folds of an X of this shape")
     best_fold = {}  # n_components -> (fold score, (setting, fold) order, components)
     truth = [[] for _ in grid]
     pred = [[] for _ in grid]

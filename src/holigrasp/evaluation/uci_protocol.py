@@ -37,7 +37,7 @@ from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.evaluation.protocol import cross_validate_transform, fold_targets
+from holigrasp.evaluation.protocol import StandardisedFolds, cross_validate_transform, fold_targets
 from holigrasp.metric.lmnn import LMNN
 from holigrasp.metric.rlmca import RLMCA
 
@@ -85,11 +85,12 @@ def _lmca(settings: UciSettings, seed: int, balanced: bool, init="random", max_i
     return make
 
 
-def _fit_selected(X, y, folds, grid, settings: UciSettings, seed: int, balanced: bool, score) -> tuple[Pipeline, dict]:
+def _fit_selected(X, y, prepared: StandardisedFolds, grid, settings: UciSettings, seed: int, balanced: bool,
+                  score) -> tuple[Pipeline, dict]:  # fmt: skip
     """Cross-validate over ``grid`` with the cheap fits, then fit the chosen setting from the best fold's L."""
     targets = fold_targets(y, settings.k)
     chosen, _, init = cross_validate_transform(
-        _lmca(settings, seed, balanced), grid, X, y, folds, score, _trainable(settings.k), targets
+        _lmca(settings, seed, balanced), grid, X, y, prepared.folds, score, _trainable(settings.k), targets, prepared
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
@@ -117,6 +118,7 @@ def evaluate_methods(X, y, train, test, settings: UciSettings, seed: int) -> lis
     """Table 0.3/0.4 rows (method, accuracy, dimension, zero_columns) for one split."""
     Xt, yt = X[train], y[train]
     folds = list(StratifiedKFold(settings.cv_folds, shuffle=True, random_state=seed).split(Xt, yt))
+    prepared = StandardisedFolds(Xt, folds)  # standardised once for the three cross-validations
     dim = X.shape[1]
     dims = projection_dims(dim, settings.dim_fractions)
     models, chosen = {}, {}
@@ -124,10 +126,10 @@ def evaluate_methods(X, y, train, test, settings: UciSettings, seed: int) -> lis
         ("lmca", [{"c": c, "n_components": d} for d, c in product(dims, settings.c_grid)]),
         ("lmca_od", [{"c": c, "n_components": dim} for c in settings.c_grid]),
     ):
-        models[name], chosen[name] = _fit_selected(Xt, yt, folds, grid, settings, seed, True, _accuracy)
+        models[name], chosen[name] = _fit_selected(Xt, yt, prepared, grid, settings, seed, True, _accuracy)
     grid = [{"c": chosen["lmca"]["c"], "n_components": d, "lam_per_pair": rel}
             for d, rel in product(dims, settings.lam_per_pair_grid)]  # fmt: skip
-    models["rlmca"], _ = _fit_selected(Xt, yt, folds, grid, settings, seed, True, _accuracy)
+    models["rlmca"], _ = _fit_selected(Xt, yt, prepared, grid, settings, seed, True, _accuracy)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         for name, diagonal in (("lmnn", False), ("diag_lmnn", True)):
@@ -144,7 +146,8 @@ def evaluate_balancing(X, y, train, test, kept, settings: UciSettings, seed: int
     """Table 0.1 rows (balancing, f1, accuracy, dimension) for one split, class ``kept`` against the rest."""
     binary = (y == kept).astype(int)
     Xt, yt = X[train], binary[train]
-    folds = list(StratifiedKFold(settings.cv_folds, shuffle=True, random_state=seed).split(Xt, yt))
+    prepared = StandardisedFolds(Xt, list(StratifiedKFold(settings.cv_folds, shuffle=True,
+                                                          random_state=seed).split(Xt, yt)))  # fmt: skip
     grid = [{"c": c, "n_components": d} for d, c in product(projection_dims(X.shape[1], settings.dim_fractions),
                                                             settings.c_grid)]  # fmt: skip
 
@@ -153,7 +156,7 @@ def evaluate_balancing(X, y, train, test, kept, settings: UciSettings, seed: int
 
     rows = []
     for balancing in BALANCING:
-        model, _ = _fit_selected(Xt, yt, folds, grid, settings, seed, balancing == "balanced", f1)
+        model, _ = _fit_selected(Xt, yt, prepared, grid, settings, seed, balancing == "balanced", f1)
         pred = model.predict(X[test])
         rows.append({"balancing": balancing, "f1": f1(binary[test], pred),
                      "accuracy": _accuracy(binary[test], pred), **_outcome(model)})  # fmt: skip

@@ -24,6 +24,8 @@ plane that far back overestimates rather than misses their depth.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -64,7 +66,9 @@ def reachable(points: np.ndarray, grasps: Grasps, pregrasp_m: float, min_hits: i
     """(G,) whether the open hand reaches each grasp from its pregrasp untouched (module docstring).
 
     ``margin_m`` grows the swept volumes on every side: a clearance for a cloud that is noisy or
-    misses part of the object (the hidden side of a partial view).
+    misses part of the object (the hidden side of a partial view). It holds for everything the
+    hand must miss: points within ``margin_m`` inside a finger's inner face count as hits, and the
+    grown volume's corners must stay above the table too.
     """
     poses = hand_poses(grasps)
     boxes = _swept_boxes(pregrasp_m, margin_m)
@@ -82,6 +86,13 @@ def reachable(points: np.ndarray, grasps: Grasps, pregrasp_m: float, min_hits: i
         hits = sum(int(((local >= lo) & (local <= hi)).all(axis=1).sum()) for lo, hi in boxes)
         ok[g] = hits < min_hits
     return ok
+
+
+def reachable_per_box(points: np.ndarray, grasps: Grasps, boxes: np.ndarray, pregrasp_m: float,
+                      margin_m: float = 0.0) -> np.ndarray:  # fmt: skip
+    """(B, G) :func:`reachable` of every grasp pose with each of the (B, 3) boxes in turn (the prototypes' boxes)."""
+    return np.stack([reachable(points, replace(grasps, box=np.tile(box, (len(grasps), 1))), pregrasp_m,
+                               margin_m=margin_m) for box in boxes])  # fmt: skip
 
 
 def completed(points: np.ndarray, camera: np.ndarray, quantile: float = 98.0) -> np.ndarray:

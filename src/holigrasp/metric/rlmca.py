@@ -78,27 +78,26 @@ def target_neighbours(X: np.ndarray, y: np.ndarray, k: int, groups: np.ndarray |
     """(N, k) indices of each point's k nearest same-class points in the input space, nearest first.
 
     With ``groups``, same-class points of *other* groups come first (nearest first), and points
-    of the point's own group only fill the slots that other groups cannot. Ties go to the lower
-    index. Distances are computed class by class (a class's N_c × N_c block, not N × N).
-    ValueError if a class has k members or fewer.
+    of the point's own group only fill the slots that other groups cannot. The k chosen are
+    ordered by distance, then index; among points tied at the k-th distance, which are chosen is
+    ``np.argpartition``'s (deterministic) choice. ValueError if a class has k members or fewer.
     """
     y = np.asarray(y)
-    out = np.empty((len(y), k), dtype=np.int64)
-    for label in np.unique(y):
-        members = np.flatnonzero(y == label)
-        if len(members) <= k:
-            raise too_small(label, len(members), k)
-        dist = squared_distances(X[members])
-        if groups is not None:  # own-group candidates rank after every other-group one
-            g = np.asarray(groups)[members]
-            own = g[:, None] == g[None, :]
-            dist = np.where(own, dist + (dist.max() + 1.0), dist)
-        np.fill_diagonal(dist, np.inf)
-        nearest = np.argpartition(dist, k - 1, axis=1)[:, :k]
-        rows = np.arange(len(members))[:, None]
-        order = np.lexsort((nearest, dist[rows, nearest]), axis=1)
-        out[members] = members[nearest[rows, order]]
-    return out
+    labels, counts = np.unique(y, return_counts=True)
+    if (counts <= k).any():
+        small = int(np.argmax(counts <= k))
+        raise too_small(labels[small], int(counts[small]), k)
+    dist = squared_distances(X)
+    invalid = y[:, None] != y[None, :]
+    np.fill_diagonal(invalid, True)
+    if groups is not None:  # own-group candidates rank after every other-group one
+        own = np.asarray(groups)[:, None] == np.asarray(groups)[None, :]
+        dist = np.where(own, dist + (dist.max() + 1.0), dist)
+    dist[invalid] = np.inf
+    nearest = np.argpartition(dist, k - 1, axis=1)[:, :k]
+    rows = np.arange(len(y))[:, None]
+    order = np.lexsort((nearest, dist[rows, nearest]), axis=1)
+    return nearest[rows, order]
 
 
 def pair_weighted_gradient(Z: np.ndarray, X: np.ndarray, A: np.ndarray) -> np.ndarray:

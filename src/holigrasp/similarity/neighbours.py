@@ -34,7 +34,9 @@ The default is chosen by a rule written before looking at which variant wins: am
 variants whose largest k-occurrence is at most :data:`MAX_OCCURRENCE` and whose overlap with
 the thesis is above chance, the one with the highest mean stability; if none qualifies, the one
 with the smallest largest k-occurrence (the more stable on a tie). Mutual-proximity values tie
-often (they are products of empirical shares); ties are broken by name, as everywhere.
+often (they are products of empirical shares); ties go to the earlier variant of :data:`VARIANTS`.
+The two MP-Gauss variants were added after the first measurement, in which no variant met the
+k-occurrence bound (``pooled_mp`` came closest, 9 of 23); the rule itself was not changed.
 """
 
 from __future__ import annotations

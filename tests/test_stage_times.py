@@ -1,0 +1,44 @@
+"""benchmarks/stage_times.py: stage wall times from a dvc repro output, on a fake clock."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from stage_times import merged, run, stage_minutes  # noqa: E402
+
+pytestmark = pytest.mark.unit
+OUTPUT = ["Running stage 'render':\n", "> python stages/render.py\n", "Updating lock file 'dvc.lock'\n",
+          "Stage 'segment' didn't change, skipping\n", "Running stage 'features':\n", "Updating lock file 'dvc.lock'\n",
+          "Running stage 'affordances':\n", "ERROR: failed to reproduce 'affordances'\n"]  # fmt: skip
+
+
+def test_a_stage_lasts_from_its_start_to_its_lock_update_and_a_failed_one_is_not_timed():
+    ticks = iter([0.0, 90.0, 100.0, 160.0, 170.0])  # render 0-90 s, features 100-160 s, affordances from 170 s
+    echoed = []
+    minutes = stage_minutes(OUTPUT, clock=lambda: next(ticks), echo=echoed.append)
+    assert minutes == {"render": 1.5, "features": 1.0}
+    assert echoed == OUTPUT  # every line passed through, skipped and failed stages included
+
+
+def test_skipped_stages_keep_their_last_time_and_the_table_sums_them(tmp_path):
+    old = {"segment": {"minutes": 2.7, "measured": "then"}, "render": {"minutes": 9.0, "measured": "then"}}
+    record = tmp_path / "times.json"
+    record.write_text(json.dumps(merged(old, {"render": 0.6}, "now")))
+    table = run(record)
+    assert table["rows"] == [["render", 0.6, "now"], ["segment", 2.7, "then"]]  # in dvc.yaml's order
+    assert table["notes"].startswith("Sum 3.3 minutes over 2 stages")
+
+
+def test_record_echoes_the_output_and_writes_the_record(tmp_path):
+    record = tmp_path / "times.json"
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "stage_times.py"
+    done = subprocess.run([sys.executable, script, "record", "--record", record], input="".join(OUTPUT),
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    assert done.stdout == "".join(OUTPUT)
+    assert set(json.loads(record.read_text())) == {"render", "features"}
