@@ -8,7 +8,7 @@ DEBIAN_LIBS := libusb-1.0-0 libgl1 libgomp1
 export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export PYTHONHASHSEED := 0
 
-.PHONY: setup system-libs repro test bench report serve lint clean
+.PHONY: setup system-libs repro test bench report plots serve lint clean
 
 setup: $(STAMP)
 
@@ -43,6 +43,10 @@ bench: system-libs $(STAMP)
 
 report: system-libs $(STAMP)
 	dvc repro report
+
+# dvc plots show with Vega inlined: dvc_plots/index.html opens without internet (holigrasp.plots_page).
+plots: system-libs $(STAMP)
+	$(PY) -m holigrasp.plots_page show
 
 # The retrain flow as a nightly deployment (retrain.cron); a local Prefect server unless PREFECT_API_URL is set.
 serve: system-libs $(STAMP)

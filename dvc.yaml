@@ -844,6 +844,8 @@ stages:
       - src/holigrasp/sim/gripper.py
       - src/holigrasp/sim/scene.py
       - src/holigrasp/similarity/__init__.py
+      - src/holigrasp/similarity/gaussian.py
+      - src/holigrasp/similarity/neighbours.py
       - src/holigrasp/similarity/painting.py
       - data/raw/objects.parquet
       - data/raw/captures.parquet
@@ -922,22 +924,31 @@ stages:
     outs:
       - data/plots
 
-# Figures a reader compares across runs (`dvc plots show`, `dvc plots diff <rev>`): data plots from the
-# summary stage's records (data/plots/*.json), then images the report stage draws.
+# Figures a reader compares across runs (`make plots`, or `dvc plots show` / `dvc plots diff <rev>` with internet):
+# data plots from the summary stage's records (data/plots/*.json; grouped_bars is .dvc/plots/grouped_bars.json),
+# then images the report stage draws.
 plots:
   - Affordance F1, three methods:
+      template: grouped_bars
+      y_label: mean F1, random splits
       x: affordance
       y:
         data/plots/affordance_f1.json: [rlmca, knn, svm]
   - Task compatibility F1, four methods:
+      template: grouped_bars
+      y_label: mean F1, random splits
       x: task
       y:
         data/plots/task_f1.json: [rlmca, knn, svm, random]
   - UCI k-NN accuracy by metric-learning method:
+      template: grouped_bars
+      y_label: mean test accuracy
       x: dataset
       y:
         data/plots/uci_accuracy.json: [lmca, lmca_od, rlmca, lmnn, diag_lmnn]
   - Clustering AMI by method (labelled 30/70, d = 2):
+      template: grouped_bars
+      y_label: mean AMI
       x: dataset
       y:
         data/plots/clustering_ami.json: [cgplvm, gplvm, mbkm, gmm, ward, birch, ap, ms]

@@ -1,6 +1,7 @@
 """Run every benchmark and write BENCHMARKS.md (machine, command, one table per benchmark).
 
-Usage: ``python benchmarks/run.py --out BENCHMARKS.md`` (``make bench``).
+Usage: ``python benchmarks/run.py --out BENCHMARKS.md`` (``make bench``); ``--only bench_transfer stage_times``
+runs just those and replaces their sections of the existing file (found by their docstring's first line).
 """
 
 from __future__ import annotations
@@ -47,10 +48,45 @@ def _fmt(value: object) -> str:
     return str(value)
 
 
+def section(bench) -> list[str]:
+    """One benchmark run and written as its BENCHMARKS.md section (heading, docstring, table, notes)."""
+    result = bench.run()
+    print(result["title"], file=sys.stderr)
+    lines = [f"## {result['title']}", "", (bench.__doc__ or "").strip(), ""]
+    lines.append("| " + " | ".join(result["columns"]) + " |")
+    lines.append("|" + "|".join("---" for _ in result["columns"]) + "|")
+    lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in result["rows"]]
+    return lines + ["", result["notes"], ""]
+
+
+def spliced(text: str, bench, lines: list[str]) -> str:
+    """``text`` (a BENCHMARKS.md) with ``bench``'s section replaced by ``lines``, or appended if it has none."""
+    head, *sections = text.split("\n## ")
+    marker = (bench.__doc__ or "").strip().splitlines()[0]
+    new = "\n".join(lines).removeprefix("## ").rstrip("\n") + "\n"
+    for i, part in enumerate(sections):
+        if marker in part:
+            sections[i] = new
+            break
+    else:
+        sections.append(new)
+    return "\n## ".join([head, *sections])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("BENCHMARKS.md"))
+    parser.add_argument("--only", nargs="+", choices=[b.__name__ for b in BENCHMARKS], metavar="BENCH",
+                        help="run only these benchmark modules and replace their sections of --out")  # fmt: skip
     args = parser.parse_args()
+    if args.only:
+        if not args.out.is_file():
+            parser.error(f"--only replaces sections of an existing {args.out}; run without --only first")
+        text = args.out.read_text(encoding="utf-8")
+        for bench in (b for b in BENCHMARKS if b.__name__ in args.only):
+            text = spliced(text, bench, section(bench))
+        args.out.write_text(text, encoding="utf-8")
+        return
     lines = [
         "# Benchmarks",
         "",
@@ -60,13 +96,7 @@ def main() -> None:
         "",
     ]
     for bench in BENCHMARKS:
-        result = bench.run()
-        print(result["title"], file=sys.stderr)
-        lines += [f"## {result['title']}", "", (bench.__doc__ or "").strip(), ""]
-        lines.append("| " + " | ".join(result["columns"]) + " |")
-        lines.append("|" + "|".join("---" for _ in result["columns"]) + "|")
-        lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in result["rows"]]
-        lines += ["", result["notes"], ""]
+        lines += section(bench)
     args.out.write_text("\n".join(lines), encoding="utf-8")
 
 

@@ -73,9 +73,10 @@ def run(path: Path = RECORD) -> dict:
     rows = [[stage, times[stage]["minutes"], times[stage]["measured"]]
             for stage in sorted(times, key=lambda s: (order.index(s) if s in order else len(order), s))]  # fmt: skip
     total = sum(t["minutes"] for t in times.values())
+    shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
     notes = (f"Sum {total:.1f} minutes over {len(rows)} stages (the budget is 30 on 2 cores). Wall times from "
-             f"`make repro` on this machine ({path}); a stage DVC skipped keeps its last time."
-             if rows else f"No `make repro` recorded on this machine yet ({path}): run it, then `make bench`.")  # fmt: skip
+             f"`make repro` on this machine ({shown}); a stage DVC skipped keeps its last time."
+             if rows else f"No `make repro` recorded on this machine yet ({shown}): run it, then `make bench`.")  # fmt: skip
     return {"title": "Pipeline stage times (the last `make repro` of each stage)",
             "columns": ["stage", "minutes", "measured"], "rows": rows, "notes": notes}  # fmt: skip
 

@@ -42,3 +42,19 @@ def test_record_echoes_the_output_and_writes_the_record(tmp_path):
                           capture_output=True, text=True, check=True)  # fmt: skip
     assert done.stdout == "".join(OUTPUT)
     assert set(json.loads(record.read_text())) == {"render", "features"}
+
+
+def test_only_replaces_the_benchmarks_own_section_found_by_its_docstring():
+    import types
+
+    from run import spliced
+
+    bench = types.SimpleNamespace(__doc__="Holistic transfer: f_t pruning.\n\nmore")
+    text = "# Benchmarks\n\nhead\n\n## A (1 capture)\n\nOther thing.\n\n## Transfer (6 captures)\n\n" \
+           "Holistic transfer: f_t pruning.\n\n| x |\n\nold\n\n## C\n\nLast.\n"  # fmt: skip
+    out = spliced(text, bench, ["## Transfer (8 captures)", "", "Holistic transfer: f_t pruning.", "", "new", ""])
+    assert "old" not in out and out.count("## Transfer") == 1
+    assert out.index("## A (1 capture)") < out.index("new") < out.index("## C")
+    assert out.startswith("# Benchmarks\n\nhead\n") and out.endswith("## C\n\nLast.\n")
+    other = types.SimpleNamespace(__doc__="Something new.")
+    assert spliced(text, other, ["## New", "", "Something new.", ""]).endswith("## New\n\nSomething new.\n")

@@ -16,6 +16,7 @@ from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.report.document import Report
 from holigrasp.report.images import crop_painted
+from holigrasp.similarity.neighbours import MAX_OCCURRENCE
 from holigrasp.similarity.painting import red_blue
 
 PER_FIGURE = 6  # affordances per importance / painting figure
@@ -170,13 +171,19 @@ def add_similarity_section(report: Report, kind: str, directory: Path, metrics_p
     report.table([title, *[f"{i}." for i in range(1, n + 1)], f"thesis Table {table}", "overlap"],
                  neighbour_table(variants[variants.variant == "kl"], thesis, n),
                  "The thesis's definition, KL(p ‖ q) on the raw magnitude vectors.")  # fmt: skip
+    qualified = [name for name, v in metrics["variants"].items()
+                 if v["max_k_occurrence"] <= MAX_OCCURRENCE and v["mean_overlap"] > v["chance_overlap"]]  # fmt: skip
     report.text(
         f"Hubs and stability (holigrasp.similarity.neighbours): a label's k-occurrence is the number of rows it "
         f"appears in; the split bootstrap ({metrics['bootstrap_resamples']} resamples of the splits) says how often "
         f"each neighbour survives. Divergence variants side by side; the default is, among the variants whose largest "
-        f"k-occurrence is at most 8 and whose overlap is above chance, the most stable, and if none qualifies (as "
-        f"here when the largest k-occurrence stays above 8) the one with the smallest largest k-occurrence, the more "
-        f"stable on a tie."
+        f"k-occurrence is at most {MAX_OCCURRENCE} and whose overlap is above chance, the most stable, and if none "
+        f"qualifies the one with the smallest largest k-occurrence, the more stable on a tie. Here "
+        + (
+            f"{len(qualified)} of {len(metrics['variants'])} qualify: {', '.join(qualified)}."
+            if qualified
+            else "none qualifies."
+        )
     )
     report.table(["variant", "largest k-occurrence", "skewness", "thesis overlap", "chance", "mean stability"],
                  variant_rows(metrics), f"{title}s: {len(labels)} rows, {n} neighbours each.")  # fmt: skip
