@@ -1,7 +1,8 @@
 """The project files a stage command imports, followed transitively (for the ``dvc.yaml`` deps check).
 
 Every ``import`` / ``from ... import`` anywhere in a module counts, at module level or inside a
-function (an import made only on one branch is still code the stage may run). ``holigrasp.*``
+function (an import made only on one branch is still code the stage may run); a relative import
+is an error (none is used, and following one would need the package). ``holigrasp.*``
 resolves under ``src/``, ``_common`` / ``_protocol`` under ``stages/``; importing a module also
 runs every package ``__init__.py`` above it. Third-party modules are not followed.
 """
@@ -31,7 +32,9 @@ def _imported(root: Path, path: Path) -> set[Path]:
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+        elif isinstance(node, ast.ImportFrom) and node.level > 0:
+            raise ValueError(f"{path}:{node.lineno}: a relative import, which this reader does not follow")
+        elif isinstance(node, ast.ImportFrom) and node.module:
             names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]  # a name may be a submodule
         else:
             continue
@@ -54,3 +57,10 @@ def import_closure(root: Path, script: Path) -> set[Path]:
         seen.add(path)
         todo.extend(_imported(root, path) - seen)
     return seen
+
+
+def loaded_sections(script: Path) -> set[str]:
+    """The ``params.yaml`` sections a stage script validates: the keywords of its ``stage_params(...)`` calls."""
+    tree = ast.parse(script.read_text(encoding="utf-8"), str(script))
+    return {keyword.arg for node in ast.walk(tree) if isinstance(node, ast.Call)
+            and getattr(node.func, "id", None) == "stage_params" for keyword in node.keywords}  # fmt: skip

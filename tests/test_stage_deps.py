@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from stage_imports import import_closure
+from stage_imports import import_closure, loaded_sections
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGES = yaml.safe_load((ROOT / "dvc.yaml").read_text(encoding="utf-8"))["stages"]
@@ -50,6 +50,14 @@ def test_no_dep_is_code_the_stage_never_imports(name):
         modules = [dep] if dep.is_file() else sorted(dep.rglob("*.py"))
         extra += [str(m.relative_to(ROOT)) for m in modules if m.suffix == ".py" and m not in closure]
     assert not extra, f"dvc.yaml stage {name} depends on code it never imports: {extra}"
+
+
+@pytest.mark.parametrize("name", sorted(STAGES))
+def test_every_section_a_stage_loads_is_a_tracked_param(name):
+    """A stage reading a section DVC does not track would not rerun when that section changes."""
+    tracked = {p.split(".")[0] for p in STAGES[name].get("params", [])}
+    untracked = loaded_sections(script_of(STAGES[name])) - tracked - {"parallel"}  # parallel: where, not what
+    assert not untracked, f"dvc.yaml stage {name} reads params sections it does not track: {sorted(untracked)}"
 
 
 def test_the_closure_follows_imports_inside_functions(tmp_path):
