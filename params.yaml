@@ -1,4 +1,4 @@
-# holigrasp parameters: one section per stage, validated on load (src/holigrasp/params.py).
+# holigrasp parameters: one section per stage, each validated on load by its model in src/holigrasp/schema/.
 # Lengths in metres, angles in degrees, times in seconds.
 
 render:
