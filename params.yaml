@@ -181,6 +181,7 @@ grasp_planning:
   captures_per_object: 2    # views of each held-out object planned on
   top: 5                    # ranked grasps of ours executed per object and task (top-1 and top-5 figures)
   mcap_top: 50              # compatible grasps per task, ranked, written beside each capture (PoseArray)
+  reach_margin_m: 0.005     # planned grasps clear the cloud and the table by this on approach (as transfer's)
   synthesis:                # thesis 5.g.3 (holigrasp.grasping.synthesis)
     grasps: 500             # M grasps per object
     slice_m: 0.003          # the slice: points this close to the plane

@@ -21,8 +21,8 @@ from holigrasp.features.grasp import grasp_vectors
 from holigrasp.features.stack import Cloud, read_feature_groups
 from holigrasp.grasping.demos import grasps_of
 from holigrasp.grasping.grasps import box_masks
-from holigrasp.grasping.planner import Observation, TaskModel, describe, held_out_models, plan_grasps, rank
-from holigrasp.grasping.synthesis import settings_from, synthesize
+from holigrasp.grasping.planner import Observation, TaskModel, candidates, describe, held_out_models, plan_grasps, rank
+from holigrasp.grasping.synthesis import settings_from
 from holigrasp.io.capture_index import read_capture
 from holigrasp.params import load_params
 from holigrasp.perception.clouds import read_cloud
@@ -81,11 +81,11 @@ def run() -> dict:
 
     def query_ours():
         for _, task, obs in queries:
-            plan_grasps(obs, models[task], boxes, hog, synth, np.random.default_rng(0))
+            plan_grasps(obs, models[task], boxes, hog, synth, np.random.default_rng(0), gp.reach_margin_m)
 
     described = []
     for _, task, obs in queries:
-        grasps = synthesize(obs.cloud.points, obs.camera, synth, np.random.default_rng(0))
+        grasps = candidates(obs, synth, gp.reach_margin_m, np.random.default_rng(0))
         masks = list(box_masks(obs.cloud.points, grasps))
         rngs = [np.random.default_rng(g) for g in range(len(grasps))]
         described.append((task, grasps, describe(obs, grasps, masks, groups, set(groups), boxes, hog, rngs)))

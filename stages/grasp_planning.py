@@ -4,8 +4,9 @@ Per task, the model of the ``tasks`` stage's held-out-instance split ``grasp_pla
 (its L_t, the standardisation and projections of its training part) plans for the objects of
 that split's test part that afford the task (have a compatible demonstration by the rules, not
 counting the annotation slips): on
-``captures_per_object`` views of each, M grasps are synthesized, described, filtered by kNN and
-ranked by eq. 51 (:mod:`holigrasp.grasping.planner`); the top ``top`` are executed in the lift
+``captures_per_object`` views of each, M grasps are synthesized (kept where the hand clears the cloud
+by ``reach_margin_m``), described, filtered by kNN and ranked by eq. 51 (:mod:`holigrasp.grasping.planner`;
+where the filter keeps none, every grasp is ranked and the query counts as a fallback); the top ``top`` are executed in the lift
 test (with the pour motion for Pouring), and the task rules (:mod:`holigrasp.grasping.rules`)
 say whether each suits the task. Baselines on the same synthesized grasps: a random one, the
 best by an antipodal score, eq. 51 without the kNN filter; and ``ours_odds``, the filtered grasps
@@ -35,9 +36,9 @@ from holigrasp.grasping.execution import CapturedObject, camera_view, lift_setti
 from holigrasp.grasping.feasibility import hand_poses
 from holigrasp.grasping.grasps import box_masks
 from holigrasp.grasping.objects import observe
-from holigrasp.grasping.planner import Observation, PlanningError, describe, held_out_models, rank
+from holigrasp.grasping.planner import Observation, PlanningError, candidates, describe, held_out_models, rank
 from holigrasp.grasping.rules import compatibility
-from holigrasp.grasping.synthesis import SynthesisError, settings_from, synthesize
+from holigrasp.grasping.synthesis import SynthesisError, settings_from
 from holigrasp.grasping.tasks import TASKS, task_column
 from holigrasp.io.atomic import atomic_directory, atomic_path
 from holigrasp.io.capture_index import read_capture
@@ -62,7 +63,7 @@ PLANNED = pa.schema(
      *[(f"{v}_{k}", pa.float64()) for v in ("centre", "approach", "closing") for k in "xyz"],
      ("width_m", pa.float64()), ("depth_m", pa.float64()), ("height_m", pa.float64()), ("score", pa.float64()),
      ("compatible", pa.bool_()), ("lifted", pa.bool_()), ("outcome", pa.string()), ("rise_m", pa.float64()),
-     ("task_correct", pa.bool_())]
+     ("task_correct", pa.bool_()), ("fallback", pa.bool_())]
 )  # fmt: skip
 
 
@@ -89,11 +90,11 @@ def plan_capture(job) -> tuple[list[dict], list, list[float], list[int]]:
     rng = rng_for(gp.seed, "grasp_planning", capture_id)
     started = time.perf_counter()
     try:
-        grasps = synthesize(cloud.points, observation.camera, settings_from(params.grasp_planning), rng)
+        grasps = candidates(observation, settings_from(params.grasp_planning), gp.reach_margin_m, rng)
     except SynthesisError as exc:
         log.warning("capture %s: %s", capture_id, exc)
         return [{**dict.fromkeys(PLANNED.names), **base, "task": t, "planner": p, "rank": 1, "grasp": -1,
-                 "lifted": False, "outcome": "no grasp synthesized", "task_correct": False}
+                 "lifted": False, "outcome": "no grasp synthesized", "task_correct": False, "fallback": False}
                 for t in tasks for p in PLANNERS], [], [], [0]  # fmt: skip
     masks = list(box_masks(cloud.points, grasps))
     needed = set().union(*(models[t].needed_groups() for t in tasks))
@@ -125,10 +126,6 @@ def plan_capture(job) -> tuple[list[dict], list, list[float], list[int]]:
         }
         test = TEST_OF.get(task, "lift")
         for planner, picks in choices.items():
-            if not picks:  # no synthesized grasp passed the kNN filter
-                rows.append({**dict.fromkeys(PLANNED.names), **base, "task": task, "planner": planner, "rank": 1,
-                             "grasp": -1, "lifted": False, "outcome": "no compatible grasp", "task_correct": False})  # fmt: skip
-                continue
             for rank_, g in enumerate(picks, start=1):
                 if (g, test) not in outcomes:
                     outcomes[(g, test)] = captured.execute(grasps, g, settings, test)
@@ -142,7 +139,8 @@ def plan_capture(job) -> tuple[list[dict], list, list[float], list[int]]:
                              "width_m": float(grasps.box[g, 0]), "depth_m": float(grasps.box[g, 1]),
                              "height_m": float(grasps.box[g, 2]), "score": score, "compatible": bool(plan.compatible[g]),
                              "lifted": outcome.success, "outcome": outcome.reason, "rise_m": outcome.rise_m,
-                             "task_correct": bool(correct[task][g])})  # fmt: skip
+                             "task_correct": bool(correct[task][g]),
+                             "fallback": plan.fallback and planner in ("ours", "ours_odds")})  # fmt: skip
     messages = mcap_messages(capture, arrays, plans, gp.mcap_top)
     return rows, messages, per_task_time, [len(grasps)]
 
@@ -189,7 +187,8 @@ def summary(rows: pd.DataFrame, top: int) -> dict:
         first = frame[frame["rank"] == 1]
         out = {"queries": int(len(first)), "task_precision_at_1": round(float(first.task_correct.mean()), 6),
                "lift_success_at_1": round(float(first.lifted.mean()), 6),
-               "both_at_1": round(float((first.task_correct & first.lifted).mean()), 6)}  # fmt: skip
+               "both_at_1": round(float((first.task_correct & first.lifted).mean()), 6),
+               "fallbacks": int(first.fallback.sum())}  # fmt: skip
         if frame["rank"].max() > 1:
             out[f"task_precision_at_{top}"] = round(float(frame.task_correct.mean()), 6)
             out[f"lift_success_at_{top}"] = round(float(frame.lifted.mean()), 6)
@@ -286,6 +285,7 @@ def main() -> None:
     metrics = {
         "planners": summary(frame, gp.top),
         "captures": len(jobs), "objects": int(frame.object_id.nunique()), "queries": int(len(times)),
+        "reach_margin_m": gp.reach_margin_m,
         "held_out_objects": {t: len(h) for t, h in held_out.items()},
         "synthesized_per_capture": float(np.mean([n for *_, counts in results for n in counts] or [0])),
         "timing": {"ms_per_query_median": round(1000 * float(np.median(times)), 1) if times else None,

@@ -80,3 +80,19 @@ def test_a_side_grasp_sees_the_side_faces_at_right_angles_too():
     assert set(np.nonzero(histogram)[0]) == {0, ANGLE_BINS // 2, ANGLE_BINS - 1}
     # the faces' areas inside the box: +x and −x 4 × 3 cm each, ±y 6 × 3 cm each
     np.testing.assert_allclose(histogram[[0, ANGLE_BINS // 2, ANGLE_BINS - 1]], [0.2, 0.6, 0.2], atol=0.02)
+
+
+def test_axis_offset_and_centroid_arm_on_a_cuboid():
+    """A side grasp 2 cm right of the centre, 4 cm up: offsets from the middle and gravity's lever worked out by hand.
+
+    The cuboid's axes are z (10 cm, up), x (6 cm), y (4 cm). The centre (0.02, 0, 0.09) sits 0.8 of the way up
+    (offset |2·0.9 − 1| = 0.8), at x 0.02 of 0.06 from the middle (offset 2·0.02/0.06 = 2/3) and in the middle of y.
+    Closing along y, gravity turns the object about y with the lever along x: 2 cm; over the largest side 0.02/0.10.
+    """
+    cloud = cuboid_surface()
+    g = grasp([0.02, 0.0, 0.09], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.06, 0.04, 0.02])
+    m, _ = measures_of(cloud, g)
+    np.testing.assert_allclose(m["axis_offset"], [0.8, 2 / 3, 0.0], atol=0.02)
+    np.testing.assert_allclose(m["centroid_arm"], [0.02, 0.2], atol=2e-3)
+    turned = grasp([0.02, 0.0, 0.09], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.06, 0.04, 0.02])  # closing vertical
+    assert measures_of(cloud, turned)[0]["centroid_arm"][0] == pytest.approx(0.0, abs=1e-12)

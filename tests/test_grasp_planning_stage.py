@@ -29,7 +29,7 @@ def test_every_planner_answers_every_query_with_an_executed_outcome(planned):
     rows = pd.read_parquet(planned["first"] / "planned.parquet")
     assert set(rows.planner) == {"ours", "ours_odds", "random", "antipodal", "no_filter"}
     assert set(rows.task) <= {"PickUp", "HandOver"}
-    assert set(rows.outcome) <= set(REASONS) | {"no compatible grasp", "no grasp synthesized"}
+    assert set(rows.outcome) <= set(REASONS) | {"no grasp synthesized"}
     ours = rows[rows.planner == "ours"]
     assert ours["rank"].max() <= 2 and (rows[rows.planner != "ours"]["rank"] == 1).all()
     assert (rows.lifted == (rows.outcome == "held")).all()

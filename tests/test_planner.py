@@ -9,7 +9,7 @@ from sklearn.neighbors import KernelDensity, NearestNeighbors
 from holigrasp.features.stack import Cloud
 from holigrasp.grasping.feasibility import hand_poses, raised, reachable
 from holigrasp.grasping.grasps import Grasps
-from holigrasp.grasping.planner import Observation, PlanningError, TaskModel, plan_grasps
+from holigrasp.grasping.planner import Observation, PlanningError, TaskModel, candidates, plan_grasps, rank
 from holigrasp.grasping.synthesis import SynthesisError, SynthesisSettings, synthesize
 
 pytestmark = pytest.mark.unit
@@ -113,3 +113,33 @@ def test_planning_on_a_cloud_too_small_names_the_task(tmp_path):
     again = TaskModel.load(path)
     np.testing.assert_array_equal(again.train_z, model.train_z)
     assert again.groups == model.groups and again.k == model.k
+
+
+def test_candidates_keep_the_clearance_of_the_margin():
+    """With a margin every kept grasp passes the grown reach check, and the margin only ever removes grasps."""
+    points, normals = cylinder()
+    observation = Observation(Cloud(points, normals, np.zeros((len(points), 2), dtype=int)),
+                              np.zeros((4, 4, 3), np.uint8), {}, {}, CAMERA)  # fmt: skip
+    plain = candidates(observation, SETTINGS, 0.0, np.random.default_rng(4))
+    clear = candidates(observation, SETTINGS, 0.005, np.random.default_rng(4))
+    np.testing.assert_array_equal(plain.centre, synthesize(points, CAMERA, SETTINGS, np.random.default_rng(4)).centre)
+    assert 0 < len(clear) < len(plain)
+    assert np.isin(clear.centre[:, 0], plain.centre[:, 0]).all()
+    whole = np.vstack([points, points])  # the cylinder is whole: mirroring adds nothing the margin could meet
+    assert reachable(whole, clear, SETTINGS.pregrasp_m, margin_m=0.005).all()
+
+
+def test_a_filter_that_keeps_nothing_falls_back_to_the_whole_ranking():
+    """Queries far from every compatible demonstration: the plan ranks all grasps by eq. 51 and says so."""
+    model, _, _ = toy_model()
+    grasps = Grasps(np.zeros((4, 3)), np.tile([0.0, 0.0, -1.0], (4, 1)), np.tile([0.0, 1.0, 0.0], (4, 1)),
+                    np.tile([0.05, 0.04, 0.02], (4, 1)))  # fmt: skip
+    negatives = model.train_z[model.train_y == 0]
+    far = negatives[~model.compatible(negatives)][:4]  # on incompatible demonstrations the kNN calls incompatible
+    assert len(far) == 4
+    vectors = far @ np.linalg.pinv(model.components).T * model.scale + model.mean  # project back: z = far
+    np.testing.assert_allclose(model.project(vectors), far, atol=1e-9)
+    plan = rank(model, grasps, vectors)
+    assert not plan.compatible.any() and plan.fallback
+    np.testing.assert_array_equal(plan.order, plan.unfiltered)
+    assert sorted(plan.by_odds) == [0, 1, 2, 3]

@@ -1,4 +1,4 @@
-"""The grasp feature vector of thesis §5.g.1 (about 384 dimensions; 401 with the default params).
+"""The grasp feature vector of thesis §5.g.1 (about 384 dimensions; 407 with the default params).
 
 Three parts, in column order:
 
@@ -24,7 +24,21 @@ Three parts, in column order:
                            in 21 bins: 0° = the palm faces the surface
    angle_with_up        1  angle (deg) between −approach and the support's up: 0° = a grasp
                            from above, 90° = from the side
+   axis_offset          3  |2 · axis_position − 1|: how far from the object's middle the
+                           centre lies on each axis (0 = the middle, 1 = an end)
+   centroid_arm         2  gravity's torque about the closing axis per unit weight (m):
+                           |(centroid − centre) · (closing × up)|, the horizontal distance
+                           of the cloud's centroid from a horizontal closing axis; and the
+                           same over the object's largest dimension
    ================  ====  ==========================================================
+
+The last two are ours, not the thesis's. ``axis_offset`` says "at an end" or "in the middle"
+whichever way an axis points (a non-vertical axis's sign comes from the cloud's skew, which can
+flip between views of a near-symmetric object). ``centroid_arm`` is gravity's lever about the
+axis the object turns around in a parallel grip (the grasp-to-centre-of-mass distance of the
+grasp-quality literature), with the visible cloud's centroid standing in for the centre of mass.
+A linear map can weigh neither from ``axis_position`` and the box alone; ``tasks`` in the report
+shows what they change.
 """
 
 from __future__ import annotations
@@ -49,7 +63,10 @@ MEASURE_GROUPS: dict[str, list[str]] = {
     "free_volume": ["free_volume_share"],
     "surface_angle": [f"surface_angle_{i:02d}" for i in range(ANGLE_BINS)],
     "angle_with_up": ["angle_with_up_deg"],
+    "axis_offset": ["axis_offset_1", "axis_offset_2", "axis_offset_3"],
+    "centroid_arm": ["centroid_arm_m", "centroid_arm_share"],
 }
+SUPPORT_UP = np.array([0.0, 0.0, 1.0])
 
 
 def grasp_feature_groups(object_groups: dict[str, list[str]], params: FeatureParams) -> dict[str, list[str]]:
@@ -70,17 +87,23 @@ def grasp_measures(cloud: Cloud, inside: np.ndarray, grasp: Grasps, axes: np.nda
     ``grasped``, the hull volume of the box's points, if already known (it is the O-volume).
     """
     approach = grasp.approach[0]
+    position = relative_positions(cloud.points, axes, grasp.centre)[0]
+    # gravity's torque about the closing axis per unit weight: |(centroid − centre) · (closing × up)|
+    arm = abs(float((cloud.points.mean(0) - grasp.centre[0]) @ np.cross(grasp.closing[0], SUPPORT_UP)))
+    size = float(np.ptp(cloud.points @ axes.T, axis=0).max())
     grasped = convex_hull_volume(cloud.points[inside]) if grasped is None else grasped
     share = grasped / object_volume if object_volume > 0 else 0.0
     cosines = np.clip(-(cloud.normals[inside] @ approach), -1.0, 1.0)
     angles = np.degrees(np.arccos(cosines))
     bins = np.minimum((angles / 180.0 * ANGLE_BINS).astype(np.int64), ANGLE_BINS - 1)
     return {
-        "axis_position": relative_positions(cloud.points, axes, grasp.centre)[0],
+        "axis_position": position,
         "grasped_volume": np.array([grasped, share]),
         "free_volume": np.array([1.0 - share]),
         "surface_angle": normalised_histogram(bins, ANGLE_BINS),
         "angle_with_up": np.array([np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))]),
+        "axis_offset": np.abs(2.0 * position - 1.0),
+        "centroid_arm": np.array([arm, arm / size if size > 0 else 0.0]),
     }
 
 

@@ -12,6 +12,14 @@ a Gaussian KDE over the k nearest *compatible* demonstrations X_k of x* in the p
 with a diagonal Σ. The bandwidth is Scott's rule per projected dimension over the compatible
 demonstrations: σ_j = std_j · n^(−1/(d + 4)). The thesis leaves Σ open; this is our choice.
 
+*When the filter keeps nothing.* A robot asked for a grasp still needs one: the plan then ranks
+every synthesized grasp by eq. 51 and says so (``Plan.fallback``); the stage counts these queries.
+
+*Clearance.* Synthesis already drops grasps the open hand cannot reach untouched; :func:`candidates`
+also drops those that pass within ``reach_margin_m`` of the (mirror-completed) cloud or the table,
+the margin the ``transfer`` stage found to cut collisions on approach where the cloud misses the
+object's back. If no grasp has that clearance, the synthesized ones are kept.
+
 Only the feature groups that the task's L_t weighs at all are computed (a zero column of L_t
 cannot move the projection): this is the speed-up §5.g.2 claims from the transform's sparsity.
 
@@ -34,6 +42,7 @@ from holigrasp.evaluation.protocol import settings_from, split_jobs
 from holigrasp.features.grasp import grasp_vectors
 from holigrasp.features.material import MaterialClassifier
 from holigrasp.features.stack import Cloud, feature_groups, stack_features
+from holigrasp.grasping.feasibility import completed, reachable
 from holigrasp.grasping.grasps import Grasps, box_masks
 from holigrasp.grasping.synthesis import SynthesisError, SynthesisSettings, synthesize
 from holigrasp.grasping.tasks import TASKS, task_problem, true_labels
@@ -169,7 +178,8 @@ class Plan:
 
     ``order`` lists the compatible grasps by decreasing density (ties: the earlier grasp);
     ``unfiltered`` lists every grasp so (the no-filter baseline); ``by_odds`` the compatible ones
-    by decreasing log odds (:meth:`TaskModel.log_odds`).
+    by decreasing log odds (:meth:`TaskModel.log_odds`). ``fallback``: the filter kept no grasp, and
+    ``order`` and ``by_odds`` then rank every grasp.
     """
 
     grasps: Grasps
@@ -179,6 +189,24 @@ class Plan:
     unfiltered: np.ndarray
     log_odds: np.ndarray
     by_odds: np.ndarray
+    fallback: bool
+
+
+def candidates(observation: Observation, synthesis: SynthesisSettings, reach_margin_m: float,
+               rng: np.random.Generator) -> Grasps:  # fmt: skip
+    """Synthesized grasps on the observed cloud, kept where the hand clears it by ``reach_margin_m`` (module docstring).
+
+    Raises
+    ------
+    SynthesisError
+        If the cloud is too small for the synthesis, or no synthesized grasp fits the gripper.
+    """
+    grasps = synthesize(observation.cloud.points, observation.camera, synthesis, rng)
+    if reach_margin_m <= 0:
+        return grasps
+    whole = completed(observation.cloud.points, observation.camera)
+    clear = reachable(whole, grasps, synthesis.pregrasp_m, margin_m=reach_margin_m)
+    return grasps.take(clear) if clear.any() else grasps
 
 
 def describe(observation: Observation, grasps: Grasps, masks: list[np.ndarray], groups: dict[str, list[str]],
@@ -198,12 +226,16 @@ def rank(model: TaskModel, grasps: Grasps, vectors: np.ndarray) -> Plan:
     odds = model.log_odds(z)
     ranked = np.lexsort((np.arange(len(grasps)), -density))
     by_odds = np.lexsort((np.arange(len(grasps)), -odds))
-    return Plan(grasps, compatible, density, ranked[compatible[ranked]], ranked, odds, by_odds[compatible[by_odds]])
+    fallback = not compatible.any()
+    if fallback:
+        return Plan(grasps, compatible, density, ranked, ranked, odds, by_odds, True)
+    return Plan(grasps, compatible, density, ranked[compatible[ranked]], ranked, odds, by_odds[compatible[by_odds]],
+                False)  # fmt: skip
 
 
 def plan_grasps(observation: Observation, model: TaskModel, params: FeatureParams, hog_codebook: np.ndarray,
-                synthesis: SynthesisSettings, rng: np.random.Generator) -> Plan:  # fmt: skip
-    """Plan grasps for ``model.task`` on one observed object (module docstring).
+                synthesis: SynthesisSettings, rng: np.random.Generator, reach_margin_m: float = 0.0) -> Plan:  # fmt: skip
+    """Plan grasps for ``model.task`` on one observed object (module docstring); ``reach_margin_m`` as :func:`candidates`.
 
     Raises
     ------
@@ -211,7 +243,7 @@ def plan_grasps(observation: Observation, model: TaskModel, params: FeatureParam
         If the cloud is too small for the synthesis, or no synthesized grasp fits the gripper.
     """
     try:
-        grasps = synthesize(observation.cloud.points, observation.camera, synthesis, rng)
+        grasps = candidates(observation, synthesis, reach_margin_m, rng)
     except SynthesisError as exc:
         raise PlanningError(f"task {model.task}: {exc}") from exc
     rngs = [np.random.default_rng(s) for s in rng.integers(0, 2**63, len(grasps))]

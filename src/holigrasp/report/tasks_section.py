@@ -152,7 +152,9 @@ def add_tasks_section(report: Report, results_path: Path) -> None:
     report.heading("Task-specific grasp classification (Table 0.11)")
     report.text(
         "Per task a binary problem over the demonstrated grasps, by the protocol of the affordances: standardised "
-        "features (the grasp vector of §5.g.1), RLMCA (d = 3, k = 3, c and λ cross-validated over 5 folds, the best "
+        "features (the grasp vector of §5.g.1, with two grasp measures of ours beside those of §4.b.1: the offset of "
+        "the grasp from the object's middle on each principal axis, and gravity's lever about the closing axis — "
+        "see holigrasp.features.grasp), RLMCA (d = 3, k = 3, c and λ cross-validated over 5 folds, the best "
         "fold's transform starting the final fit, target neighbours taken from other objects) with kNN on top, "
         "against kNN and a linear SVM with a cross-validated PCA dimension and a classifier that answers at random. "
         f"Cells: mean F1 (accuracy %) over {results.split.nunique()} splits; the best F1 of a row in bold; % = "

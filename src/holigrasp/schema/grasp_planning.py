@@ -69,5 +69,6 @@ class GraspPlanningParams(Section):
     captures_per_object: int = Field(ge=1, le=100)
     top: int = Field(ge=1, le=50)  # ranked grasps of ours executed per query
     mcap_top: int = Field(ge=1, le=1000)  # ranked grasps per task written to the MCAP beside each capture
+    reach_margin_m: float = Field(ge=0.0, le=0.05)  # clearance of the hand's swept volume (holigrasp.grasping.planner)
     synthesis: SynthesisParams
     sim: SimParams
