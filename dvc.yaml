@@ -52,6 +52,7 @@ stages:
       - src/holigrasp/catalogue/catalogue.py
       - src/holigrasp/catalogue/shapes.py
       - src/holigrasp/errors.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -103,6 +104,7 @@ stages:
       - src/holigrasp/features/shape.py
       - src/holigrasp/features/stack.py
       - src/holigrasp/features/surface.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -163,6 +165,7 @@ stages:
       - src/holigrasp/features/shape.py
       - src/holigrasp/features/stack.py
       - src/holigrasp/features/surface.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/schemas.py
@@ -213,6 +216,7 @@ stages:
       - src/holigrasp/grasping/rules.py
       - src/holigrasp/grasping/synthesis.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -269,6 +273,7 @@ stages:
       - src/holigrasp/grasping/grasps.py
       - src/holigrasp/grasping/objects.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -332,6 +337,7 @@ stages:
       - src/holigrasp/features/surface.py
       - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/schemas.py
@@ -392,6 +398,7 @@ stages:
       - src/holigrasp/grasping/rules.py
       - src/holigrasp/grasping/synthesis.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -474,6 +481,7 @@ stages:
       - src/holigrasp/grasping/prototypes.py
       - src/holigrasp/grasping/synthesis.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -540,6 +548,7 @@ stages:
       - src/holigrasp/grasping/synthesis.py
       - src/holigrasp/grasping/tasks.py
       - src/holigrasp/grasping/transfer.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py
@@ -645,6 +654,7 @@ stages:
       - src/holigrasp/features/surface.py
       - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/tables.py
@@ -703,6 +713,7 @@ stages:
       - src/holigrasp/features/surface.py
       - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/tasks.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/tables.py
@@ -815,6 +826,7 @@ stages:
       - src/holigrasp/grasping/synthesis.py
       - src/holigrasp/grasping/tasks.py
       - src/holigrasp/grasping/transfer.py
+      - src/holigrasp/inliers.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/capture_index.py

@@ -4,7 +4,8 @@ Fits, with the stage's seed, the material classifier (on rendered material patch
 from the captures) and one k-means codebook per bag of words (FPFH per radius, HoG) on
 descriptors pooled from all captures; no affordance label is used by either, so none can
 leak into later train/test splits. Then computes every capture's stacked vector and the
-per-point words.
+per-point words; the first pass's FPFH descriptors (float32, about 2 MB a capture) are kept
+for the second rather than computed twice.
 """
 
 from __future__ import annotations
@@ -40,24 +41,27 @@ def _load(row: dict, captures_path: str, clouds_dir: str):
     return Cloud(arrays["points"], arrays["normals"], arrays["pixels"]), frame
 
 
-def sample_descriptors(job: tuple[dict, str, str, FeatureParams, int]) -> dict[str, np.ndarray]:
-    """A seeded subsample of one capture's codebook descriptors (``per_capture`` rows per group)."""
+def sample_descriptors(job: tuple[dict, str, str, FeatureParams, int]) -> tuple[dict, dict]:
+    """A seeded subsample of one capture's codebook descriptors (``per_capture`` rows per group), and
+    all its FPFH descriptors (the second pass words them instead of computing them again)."""
     row, captures_path, clouds_dir, params, per_capture = job
     cloud, frame = _load(row, captures_path, clouds_dir)
-    out = {}
+    sample, fpfh = {}, {}
     for name, descriptors in codebook_descriptors(cloud, frame.rgb, params).items():
         rng = rng_for(params.seed, "codebook", row["capture_id"], name)
         take = rng.choice(len(descriptors), min(per_capture, len(descriptors)), replace=False)
-        out[name] = descriptors[np.sort(take)]
-    return out
+        sample[name] = descriptors[np.sort(take)]
+        if name != "hog":
+            fpfh[name] = descriptors
+    return sample, fpfh
 
 
-def describe(job: tuple[dict, str, str, FeatureParams, dict, MaterialClassifier, dict]) -> dict:
+def describe(job: tuple[dict, str, str, FeatureParams, dict, MaterialClassifier, dict, dict]) -> dict:
     """One capture's stacked groups, point words, and the material of most of its pixels (if known)."""
-    row, captures_path, clouds_dir, params, codebooks, material, part_materials = job
+    row, captures_path, clouds_dir, params, codebooks, material, part_materials, fpfh = job
     cloud, frame = _load(row, captures_path, clouds_dir)
     groups, words = stack_features(
-        cloud, frame.rgb, params, codebooks, material, rng_for(params.seed, "features", row["capture_id"])
+        cloud, frame.rgb, params, codebooks, material, rng_for(params.seed, "features", row["capture_id"]), fpfh
     )
     dominant = None
     if frame.part_ids is not None and part_materials:
@@ -101,7 +105,8 @@ def main() -> None:
     progress = not args.no_progress
     per_capture = math.ceil(params.codebook_samples / len(rows))
     jobs = [(r, str(args.captures), str(args.clouds), params, per_capture) for r in rows]
-    samples = parallel_map(sample_descriptors, jobs, params.workers, "codebook samples", progress)
+    samples, fpfh = zip(*parallel_map(sample_descriptors, jobs, params.workers, "codebook samples", progress),
+                        strict=True)  # fmt: skip
     codebooks = {}
     for name in samples[0]:
         pooled = np.vstack([s[name] for s in samples])
@@ -113,8 +118,8 @@ def main() -> None:
             raise StageError(f"codebook {name}: {exc}") from exc
     part_materials = {oid: {p["part_id"]: p["material"] for p in parts} for oid, parts in objects.parts.items()}
     jobs = [
-        (r, str(args.captures), str(args.clouds), params, codebooks, material, part_materials[r["object_id"]])
-        for r in rows
+        (r, str(args.captures), str(args.clouds), params, codebooks, material, part_materials[r["object_id"]], f)
+        for r, f in zip(rows, fpfh, strict=True)
     ]
     described = parallel_map(describe, jobs, params.workers, "features", progress)
 

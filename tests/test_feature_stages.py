@@ -10,9 +10,13 @@ import pyarrow.dataset as ds
 import pytest
 import yaml
 
-from holigrasp.features.stack import read_feature_groups
+from holigrasp.features.material import MaterialClassifier
+from holigrasp.features.stack import Cloud, read_feature_groups, stack_features
+from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import read_metadata
 from holigrasp.params import load_params
+from holigrasp.perception.clouds import read_cloud
+from holigrasp.seeding import rng_for
 from test_render_stage import digest_tree
 
 from conftest import TEST_PARAMS, features_args, run_stage, segment_args
@@ -84,6 +88,25 @@ def test_features_table(featurised, segmented):
     assert words.gradient3.max() < params.histogram_bins
     with np.load(featurised / "models" / "codebooks.npz", allow_pickle=False) as books:
         assert books["fpfh_3cm"].shape == (params.fpfh_words, 33) and books["hog"].shape == (params.hog_words, 36)
+
+
+def test_the_reused_fpfh_descriptors_give_the_words_of_a_fresh_computation(rendered, segmented, featurised):
+    """The stage words its first pass's FPFH descriptors; computing them again gives the same row."""
+    params = load_params(TEST_PARAMS).features
+    capture_id = pd.read_parquet(featurised / "objects.parquet").capture_id.iloc[0]
+    row = pd.read_parquet(rendered / "captures.parquet").set_index("capture_id", drop=False).loc[capture_id]
+    arrays, _ = read_cloud(segmented / "clouds", capture_id)
+    cloud = Cloud(arrays["points"], arrays["normals"], arrays["pixels"])
+    with np.load(featurised / "models" / "codebooks.npz", allow_pickle=False) as books:
+        codebooks = {name: books[name] for name in books.files}
+    material = MaterialClassifier.load(featurised / "models" / "material.npz")
+    groups, words = stack_features(cloud, read_capture(rendered / "captures.parquet", row).rgb, params, codebooks,
+                                   material, rng_for(params.seed, "features", capture_id))  # fmt: skip
+    stage = pd.read_parquet(featurised / "objects.parquet").set_index("capture_id").loc[capture_id]
+    np.testing.assert_array_equal(np.concatenate(list(groups.values())), stage.iloc[2:].to_numpy(dtype=float))
+    own = pd.read_parquet(featurised / "point_words.parquet").query("capture_id == @capture_id").sort_values("point")
+    for name in ("fpfh_1cm", "fpfh_3cm", "fpfh_5cm"):
+        np.testing.assert_array_equal(own[name].to_numpy(), words[name])
 
 
 def test_segmentation_is_deterministic_whatever_the_workers(rendered, segmented, tmp_path):

@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from holigrasp.features.grasp import ANGLE_BINS, grasp_measures
+from holigrasp.features.grasp import ANGLE_BINS, ObjectFrame, grasp_measures
 from holigrasp.features.shape import convex_hull_volume
 from holigrasp.features.stack import Cloud
 from holigrasp.grasping.grasps import Grasps, box_masks
-from holigrasp.grasping.objects import principal_axes
 
 pytestmark = pytest.mark.unit
 SIZE = np.array([0.06, 0.04, 0.10])  # cuboid sides along x, y, z (m)
@@ -39,7 +38,7 @@ def grasp(centre, approach, closing, box):
 
 def measures_of(cloud, g):
     inside = next(box_masks(cloud.points, g))
-    return grasp_measures(cloud, inside, g, principal_axes(cloud.points), convex_hull_volume(cloud.points)), inside
+    return grasp_measures(cloud, inside, g, ObjectFrame.of(cloud.points, convex_hull_volume(cloud.points))), inside
 
 
 def test_a_centred_side_grasp_on_a_cuboid_grasps_the_slab_it_encloses():

@@ -143,3 +143,27 @@ def test_a_filter_that_keeps_nothing_falls_back_to_the_whole_ranking():
     assert not plan.compatible.any() and plan.fallback
     np.testing.assert_array_equal(plan.order, plan.unfiltered)
     assert sorted(plan.by_odds) == [0, 1, 2, 3]
+
+
+def test_the_compiled_reach_check_counts_the_swept_points_as_numpy_does():
+    """Against the swept volumes' point count written out with NumPy around a cylinder (lifted 1 m: no table)."""
+    from holigrasp.grasping.feasibility import _swept_boxes
+
+    points, _ = cylinder(n=4000, seed=5)
+    rng = np.random.default_rng(6)
+    approach = rng.normal(size=(200, 3))
+    approach[:, 2] = -np.abs(approach[:, 2])
+    approach /= np.linalg.norm(approach, axis=1, keepdims=True)
+    closing = np.cross(approach, rng.normal(size=(200, 3)))
+    closing /= np.linalg.norm(closing, axis=1, keepdims=True)
+    grasps = Grasps(rng.uniform([-0.05, -0.05, 0.02], [0.05, 0.05, 0.12], (200, 3)), approach, closing,
+                    np.tile([0.07, 0.04, 0.02], (200, 1)))  # fmt: skip
+    for margin in (0.0, 0.005):
+        poses, boxes = hand_poses(grasps), _swept_boxes(0.1, margin)
+        local = np.einsum("nj,gjk->gnk", points, poses[:, :3, :3]) - np.einsum("gj,gjk->gk", poses[:, :3, 3],
+                                                                                 poses[:, :3, :3])[:, None]  # fmt: skip
+        hits = sum(((local >= lo) & (local <= hi)).all(-1).sum(1) for lo, hi in boxes)
+        lifted = Grasps(grasps.centre + [0.0, 0.0, 1.0], grasps.approach, grasps.closing, grasps.box)
+        got = reachable(points + [0.0, 0.0, 1.0], lifted, 0.1, margin_m=margin)
+        np.testing.assert_array_equal(got, hits < 3)
+        assert 0 < got.sum() < len(got)

@@ -44,6 +44,7 @@ shows what they change.
 from __future__ import annotations
 
 from collections.abc import Collection
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -51,7 +52,7 @@ from holigrasp.features.image_region import normalised_histogram
 from holigrasp.features.shape import convex_hull_volume
 from holigrasp.features.stack import Cloud, point_set_group_names, point_set_groups
 from holigrasp.grasping.grasps import Grasps
-from holigrasp.grasping.objects import principal_axes, relative_positions
+from holigrasp.grasping.objects import principal_axes
 from holigrasp.schema.features import FeatureParams
 
 GLOBAL_GROUPS = ("volume", "shape", "dimensions", "elongation", "material", "intensity")  # + fpfh_*, hog
@@ -79,20 +80,39 @@ def grasp_feature_groups(object_groups: dict[str, list[str]], params: FeaturePar
     return groups
 
 
-def grasp_measures(cloud: Cloud, inside: np.ndarray, grasp: Grasps, axes: np.ndarray, object_volume: float,
+@dataclass(frozen=True)
+class ObjectFrame:
+    """What the measures of every grasp on one cloud share: the principal axes (3, 3) (rows), the
+    cloud's extent along them ``low``, ``high`` (3,) m, its centroid (3,) m and hull volume (m³)."""
+
+    axes: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    centroid: np.ndarray
+    volume: float
+
+    @classmethod
+    def of(cls, points: np.ndarray, volume: float) -> ObjectFrame:
+        axes = principal_axes(points)
+        projected = points @ axes.T
+        return cls(axes, projected.min(0), projected.max(0), points.mean(0), float(volume))
+
+
+def grasp_measures(cloud: Cloud, inside: np.ndarray, grasp: Grasps, frame: ObjectFrame,
                    grasped: float | None = None) -> dict[str, np.ndarray]:  # fmt: skip
     """The §4.b.1 measures of one grasp (``grasp`` holds one row) on a cloud; ``inside`` (N,) its box mask.
 
-    ``axes`` (3, 3) are the object's principal axes (rows), ``object_volume`` its hull volume (m³);
-    ``grasped``, the hull volume of the box's points, if already known (it is the O-volume).
+    ``frame`` is :meth:`ObjectFrame.of` the cloud; ``grasped``, the hull volume of the box's
+    points, if already known (it is the O-volume).
     """
     approach = grasp.approach[0]
-    position = relative_positions(cloud.points, axes, grasp.centre)[0]
+    extent = frame.high - frame.low
+    position = ((grasp.centre @ frame.axes.T - frame.low) / np.where(extent > 1e-9, extent, 1.0))[0]
     # gravity's torque about the closing axis per unit weight: |(centroid − centre) · (closing × up)|
-    arm = abs(float((cloud.points.mean(0) - grasp.centre[0]) @ np.cross(grasp.closing[0], SUPPORT_UP)))
-    size = float(np.ptp(cloud.points @ axes.T, axis=0).max())
+    arm = abs(float((frame.centroid - grasp.centre[0]) @ np.cross(grasp.closing[0], SUPPORT_UP)))
+    size = float(extent.max())
     grasped = convex_hull_volume(cloud.points[inside]) if grasped is None else grasped
-    share = grasped / object_volume if object_volume > 0 else 0.0
+    share = grasped / frame.volume if frame.volume > 0 else 0.0
     cosines = np.clip(-(cloud.normals[inside] @ approach), -1.0, 1.0)
     angles = np.degrees(np.arccos(cosines))
     bins = np.minimum((angles / 180.0 * ANGLE_BINS).astype(np.int64), ANGLE_BINS - 1)
@@ -128,8 +148,7 @@ def grasp_vectors(
     local_needed = (
         None if needed is None else {g.removeprefix(LOCAL_PREFIX) for g in needed if g.startswith(LOCAL_PREFIX)}
     )
-    axes = principal_axes(cloud.points)
-    object_volume = float(object_features["volume"][0])
+    frame = ObjectFrame.of(cloud.points, float(object_features["volume"][0]))
     global_part = {
         g: v for g, v in object_features.items() if g in GLOBAL_GROUPS or g.startswith("fpfh_") or g == "hog"
     }
@@ -141,6 +160,6 @@ def grasp_vectors(
         vector = dict(global_part)
         vector.update({LOCAL_PREFIX + k: v for k, v in local.items()})
         grasped = float(local["volume"][0]) if "volume" in local else None
-        vector.update(grasp_measures(cloud, inside, grasps.take(slice(g, g + 1)), axes, object_volume, grasped))
+        vector.update(grasp_measures(cloud, inside, grasps.take(slice(g, g + 1)), frame, grasped))
         out.append(vector)
     return out

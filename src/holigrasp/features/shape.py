@@ -12,7 +12,8 @@
 * Dimensions: the side lengths of the best-scoring primitive (robust to handles), sorted
   largest first; elongation: the two minor/major ratios.
 
-Hypotheses are scored in vectorised batches on a seeded subsample of the cloud.
+Hypotheses are scored by the compiled inlier counts of :mod:`holigrasp.inliers` on a seeded
+subsample of the cloud.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
+
+from holigrasp.inliers import cylinder_inliers, plane_inliers, rows, sphere_inliers
 
 PRIMITIVES = ("cylinder", "sphere", "box")
 MIN_RADIUS_M, MAX_RADIUS_M = 0.003, 0.5
@@ -85,8 +88,7 @@ def fit_cylinder(points, normals, iterations, distance, rng):
 
     radius = 0.5 * (radial(points[i], centre, axis) + radial(points[j], centre, axis))
     valid = np.isfinite(radius) & (radius > MIN_RADIUS_M) & (radius < MAX_RADIUS_M)
-    dist = np.abs(radial(points[None], centre[:, None], axis[:, None]) - radius[:, None])
-    counts = np.where(valid, (dist < distance).sum(1), np.nan)
+    counts = np.where(valid, cylinder_inliers(rows(points), centre, axis, radius, distance), np.nan)
     k = _best(counts)
     return (float(counts[k]) / len(points) if valid[k] else 0.0), centre[k], axis[k], float(radius[k])
 
@@ -97,8 +99,7 @@ def fit_sphere(points, normals, iterations, distance, rng):
     centre = _closest_points(points[i], normals[i], points[j], normals[j])
     radius = 0.5 * (np.linalg.norm(points[i] - centre, axis=1) + np.linalg.norm(points[j] - centre, axis=1))
     valid = np.isfinite(radius) & (radius > MIN_RADIUS_M) & (radius < MAX_RADIUS_M)
-    dist = np.abs(np.linalg.norm(points[None] - centre[:, None], axis=-1) - radius[:, None])
-    counts = np.where(valid, (dist < distance).sum(1), np.nan)
+    counts = np.where(valid, sphere_inliers(rows(points), centre, radius, distance), np.nan)
     k = _best(counts)
     return (float(counts[k]) / len(points) if valid[k] else 0.0), centre[k], float(radius[k])
 
@@ -113,7 +114,8 @@ def fit_box(points, iterations, distance, rng, min_share: float = 0.05):
     norm = np.linalg.norm(normal, axis=1)
     normal = normal / np.where(norm > 1e-9, norm, np.nan)[:, None]
     offset = -(normal * tri[:, 0]).sum(1)
-    counts = np.nan_to_num((np.abs(points @ normal.T + offset) < distance).sum(0).astype(float), nan=-1)
+    xyz = rows(points)
+    counts = plane_inliers(xyz, normal, offset, distance).astype(float)
     counts[~np.isfinite(norm) | (norm <= 1e-9)] = -1
     k = int(np.argmax(counts))
     n1 = normal[k]
@@ -127,7 +129,7 @@ def fit_box(points, iterations, distance, rng, min_share: float = 0.05):
     norm = np.linalg.norm(n2, axis=1)
     n2 = n2 / np.where(norm > 1e-9, norm, np.nan)[:, None]
     off2 = -(n2 * rest[i]).sum(1)
-    counts = np.nan_to_num((np.abs(rest @ n2.T + off2) < distance).sum(0).astype(float), nan=-1)
+    counts = plane_inliers(rows(rest), n2, off2, distance)
     k = int(np.argmax(counts))
     if counts[k] < min_share * n:
         return 0.0, None, None, None

@@ -146,8 +146,12 @@ def stack_features(
     codebooks: dict[str, np.ndarray],
     material: MaterialClassifier,
     rng: np.random.Generator,
+    fpfh_descriptors: dict[str, np.ndarray] | None = None,
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """All groups of one capture and the per-point words.
+
+    ``fpfh_descriptors`` (FPFH group → (N, 33)), if given, are the cloud's FPFH descriptors as
+    :func:`codebook_descriptors` computed them: the ``features`` stage reuses its first pass's.
 
     Returns
     -------
@@ -162,7 +166,9 @@ def stack_features(
     )[2]
     for radius in params.fpfh_radii_m:
         name = fpfh_group(radius)
-        words[name] = assign_words(fpfh(cloud.points, cloud.normals, radius, params.fpfh_max_nn), codebooks[name])
+        descriptors = (fpfh(cloud.points, cloud.normals, radius, params.fpfh_max_nn) if fpfh_descriptors is None
+                       else fpfh_descriptors[name])  # fmt: skip
+        words[name] = assign_words(descriptors, codebooks[name])
     region = object_region(cloud.pixels, rgb.shape[:2], margin=int(params.material.sift_size_px))
     groups = {
         **point_set_groups(cloud, words, rgb, params, codebooks["hog"], rng),

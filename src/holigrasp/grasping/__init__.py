@@ -1,0 +1,1 @@
+"""Grasping: demonstrations, synthesis, task planning, prototypes and holistic transfer (thesis §5)."""

@@ -13,7 +13,8 @@ the pregrasp (``pregrasp_m`` back) to the grasp without meeting the table or the
 point of the object (the observed cloud for the planner, the true surface for the demonstrator)
 inside the volume the palm and the two open fingers sweep — fewer than ``min_hits`` such points
 count as noise — and no corner of the swept hand below the table. The region between the fingers
-is where the object is meant to be and is not checked.
+is where the object is meant to be and is not checked. The check is compiled (one pass over the
+points per pose, stopping at ``min_hits``): the planner runs it on every round of synthesized grasps.
 
 *The side the camera did not see.* A partial cloud hides the object's back, which the far finger
 meets. :func:`completed` adds the cloud mirrored through a vertical plane across the viewing
@@ -26,8 +27,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numba
 import numpy as np
-from scipy.spatial import cKDTree
 
 from holigrasp.grasping.grasps import Grasps
 from holigrasp.sim.gripper import FINGER_HALF, MAX_WIDTH_M, PALM_HALF, TCP_Z
@@ -77,15 +78,37 @@ def reachable(points: np.ndarray, grasps: Grasps, pregrasp_m: float, min_hits: i
     world_z = np.einsum("gj,cj->gc", poses[:, 2, :3], corners) + poses[:, 2, 3:4]
     ok = world_z.min(axis=1) >= -table_tolerance_m
     reach = max(float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi)))) for lo, hi in boxes)
-    tree = cKDTree(points)
-    for g in np.nonzero(ok)[0]:
-        near = np.asarray(tree.query_ball_point(poses[g, :3, 3], reach), dtype=np.int64)
-        if len(near) < min_hits:
-            continue
-        local = (points[near] - poses[g, :3, 3]) @ poses[g, :3, :3]
-        hits = sum(int(((local >= lo) & (local <= hi)).all(axis=1).sum()) for lo, hi in boxes)
-        ok[g] = hits < min_hits
+    candidates = np.nonzero(ok)[0]
+    lows, highs = np.array([lo for lo, _ in boxes]), np.array([hi for _, hi in boxes])
+    hits = _swept_hits(np.ascontiguousarray(points, dtype=np.float64), np.ascontiguousarray(poses[candidates]),
+                       reach, lows, highs, min_hits)  # fmt: skip
+    ok[candidates] = hits < min_hits
     return ok
+
+
+@numba.njit(cache=True, nogil=True)
+def _swept_hits(points, poses, reach, lows, highs, enough):  # pragma: no cover - compiled
+    """(G,) points inside any of the boxes (``lows``, ``highs`` (B, 3), in the TCP frame of each of
+    ``poses`` (G, 4, 4)); points farther than ``reach`` from the TCP are skipped; counting stops at ``enough``."""
+    hits = np.zeros(len(poses), dtype=np.int64)
+    reach2 = reach * reach
+    for g in range(len(poses)):
+        count = 0
+        for p in range(len(points)):
+            dx, dy, dz = points[p, 0] - poses[g, 0, 3], points[p, 1] - poses[g, 1, 3], points[p, 2] - poses[g, 2, 3]
+            if dx * dx + dy * dy + dz * dz > reach2:  # the boxes lie within reach of the TCP
+                continue
+            lx = dx * poses[g, 0, 0] + dy * poses[g, 1, 0] + dz * poses[g, 2, 0]
+            ly = dx * poses[g, 0, 1] + dy * poses[g, 1, 1] + dz * poses[g, 2, 1]
+            lz = dx * poses[g, 0, 2] + dy * poses[g, 1, 2] + dz * poses[g, 2, 2]
+            for b in range(len(lows)):
+                if (lows[b, 0] <= lx <= highs[b, 0] and lows[b, 1] <= ly <= highs[b, 1]
+                        and lows[b, 2] <= lz <= highs[b, 2]):  # fmt: skip
+                    count += 1
+            if count >= enough:
+                break
+        hits[g] = count
+    return hits
 
 
 def reachable_per_box(points: np.ndarray, grasps: Grasps, boxes: np.ndarray, pregrasp_m: float,

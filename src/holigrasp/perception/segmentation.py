@@ -27,6 +27,7 @@ import numpy as np
 import open3d as o3d
 
 from holigrasp.camera import back_project, transform_points
+from holigrasp.inliers import plane_inliers, rows
 from holigrasp.io.mcap_capture import RGBDFrame
 from holigrasp.schema.segment import SegmentParams
 
@@ -83,28 +84,25 @@ def support_frame(normal: np.ndarray, offset: float, object_points: np.ndarray) 
     return transform
 
 
-def ransac_plane(points: np.ndarray, threshold: float, iterations: int, rng: np.random.Generator,
-                 batch: int = 32) -> np.ndarray:  # fmt: skip
+def ransac_plane(points: np.ndarray, threshold: float, iterations: int, rng: np.random.Generator) -> np.ndarray:
     """(N,) bool inliers of the plane, through 3 random points, with the most points within ``threshold`` metres.
 
     ``iterations`` planes are drawn from ``rng``; the first plane with the highest count wins, so
-    the result depends on the seed alone. Degenerate (collinear) triples are skipped.
+    the result depends on the seed alone. Degenerate (collinear) triples are skipped. The counts
+    are one compiled pass per plane over the points (:func:`holigrasp.inliers.plane_inliers`): no
+    (N, planes) temporaries, which made this the segment stage's cost (2–3 s a frame of 300k points).
     """
     triples = rng.integers(0, len(points), size=(iterations, 3))
     a, b, c = points[triples[:, 0]], points[triples[:, 1]], points[triples[:, 2]]
     normals = np.cross(b - a, c - a)
     lengths = np.linalg.norm(normals, axis=1)
     valid = lengths > 1e-12
+    if not valid.any():
+        return np.zeros(len(points), dtype=bool)
     normals = normals[valid] / lengths[valid, None]
     offsets = -(normals * a[valid]).sum(1)
-    best, best_count = None, -1
-    for start in range(0, len(normals), batch):
-        counts = (np.abs(points @ normals[start : start + batch].T + offsets[start : start + batch]) < threshold).sum(0)
-        top = int(np.argmax(counts))
-        if counts[top] > best_count:
-            best, best_count = start + top, int(counts[top])
-    if best is None:
-        return np.zeros(len(points), dtype=bool)
+    counts = plane_inliers(rows(points), normals, offsets, float(threshold))
+    best = int(np.argmax(counts))
     return np.abs(points @ normals[best] + offsets[best]) < threshold
 
 
