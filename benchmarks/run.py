@@ -20,6 +20,7 @@ import bench_grasping  # noqa: E402
 import bench_metric  # noqa: E402
 import bench_prototypes  # noqa: E402
 import bench_retrain  # noqa: E402
+import bench_segment  # noqa: E402
 import bench_transfer  # noqa: E402
 import bench_uci  # noqa: E402
 import stage_times  # noqa: E402
@@ -28,6 +29,7 @@ import bench_render  # noqa: E402
 
 BENCHMARKS = [
     bench_render,
+    bench_segment,
     bench_features,
     bench_metric,
     bench_uci,

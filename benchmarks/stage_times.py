@@ -1,9 +1,11 @@
 """Pipeline stage times: recorded by ``make repro`` as it runs, reported by ``make bench``.
 
 ``dvc repro`` prints ``Running stage '<name>':`` when a stage starts and ``Updating lock file``
-when it has finished; ``make repro`` pipes its output through ``python benchmarks/stage_times.py
-record`` (which echoes every line at once), and a stage's wall time is between those two lines. A
-stage that fails (an ``ERROR`` line) and stages DVC skips keep their last measured time. The record (JSON: stage → minutes and when measured) is
+when it has finished, unless the lock entry it would write is already there (a stage rerun with the
+outputs its lock records): then the stage ends where the next one starts, or at DVC's closing
+lines. ``make repro`` pipes its output through ``python benchmarks/stage_times.py record`` (which
+echoes every line at once), and a stage's wall time is between its start and its end. A stage that
+fails (an ``ERROR`` line) and stages DVC skips keep their last measured time. The record (JSON: stage → minutes and when measured) is
 machine-local, ``.dvc/tmp/stage_times.json``; ``make bench`` turns it into a table of BENCHMARKS.md,
 so a slower stage shows up as a number in that file's diff.
 """
@@ -24,7 +26,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 RECORD = ROOT / ".dvc" / "tmp" / "stage_times.json"
 STARTED = re.compile(r"^Running stage '([^']+)':")
-FINISHED = re.compile(r"^Updating lock file")
+FINISHED = re.compile(r"^(Updating lock file|Use `dvc push`|To track the changes with git)")
 FAILED = re.compile(r"^ERROR")
 
 
@@ -38,7 +40,10 @@ def stage_minutes(lines: Iterable[str], clock: Callable[[], float] = time.monoto
             echo(line)
         started = STARTED.match(line)
         if started:
-            current, since = started.group(1), clock()
+            now = clock()
+            if current is not None:  # the previous stage's lock entry was already up to date
+                minutes[current] = (now - since) / 60.0
+            current, since = started.group(1), now
         elif current is not None and FINISHED.match(line):
             minutes[current], current = (clock() - since) / 60.0, None
         elif FAILED.match(line):

@@ -26,6 +26,14 @@ def test_a_stage_lasts_from_its_start_to_its_lock_update_and_a_failed_one_is_not
     assert echoed == OUTPUT  # every line passed through, skipped and failed stages included
 
 
+def test_a_stage_whose_lock_entry_is_unchanged_ends_where_the_next_starts_or_at_dvcs_last_lines():
+    output = ["Running stage 'uci_metric':\n", "uci_metric: 4 datasets\n", "Running stage 'similarity':\n",
+              "Updating lock file 'dvc.lock'\n", "Running stage 'summary':\n", "\n",
+              "Use `dvc push` to send your updates to remote storage.\n"]  # fmt: skip
+    ticks = iter([0.0, 120.0, 150.0, 160.0, 166.0])
+    assert stage_minutes(output, clock=lambda: next(ticks)) == {"uci_metric": 2.0, "similarity": 0.5, "summary": 0.1}
+
+
 def test_skipped_stages_keep_their_last_time_and_the_table_sums_them(tmp_path):
     old = {"segment": {"minutes": 2.7, "measured": "then"}, "render": {"minutes": 9.0, "measured": "then"}}
     record = tmp_path / "times.json"
