@@ -111,9 +111,11 @@ def add_planning_section(report: Report, planned_path: Path, metrics_path: Path,
         "are executed in pybullet with a parallel gripper of the Panda hand's geometry (VGN's lift test: approach "
         "from 10 cm back, close with 20 N per finger, lift 10 cm, hold 1 s; Pouring also turns 90° about the closing "
         "axis); the task rules of the demonstrator say whether each suits the task. Baselines choose from the same "
-        f"synthesized grasps. {metrics['queries']} object-task queries on {metrics['captures']} captures of "
-        f"{metrics['objects']} held-out objects; median {metrics['timing']['ms_per_query_median']} ms per query "
-        "(synthesis, features, filter and ranking; simulation not counted)."
+        f"synthesized grasps. {planners['ours']['overall']['queries']} object-task queries on {metrics['captures']} "
+        f"captures of {metrics['objects']} held-out objects, of which {metrics['queries']} got a plan (on the others "
+        "synthesis found no grasp; they count as failures below); median "
+        f"{metrics['timing']['ms_per_query_median']} ms per planned query (synthesis, features, filter and ranking; "
+        "simulation not counted)."
     )
     table = []
     for planner, title in PLANNER_TITLES.items():
