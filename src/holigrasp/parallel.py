@@ -33,8 +33,19 @@ R = TypeVar("R")
 _scheduler: str | None = None  # set by configure(): None (local processes), "local" or a Dask address
 
 
+# Read by OpenBLAS, MKL and the OpenMP runtime when they load, which in a fresh worker is after the initializer.
+_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def _single_threaded_worker() -> None:
-    """One BLAS / OpenMP / XLA thread per worker process: the workers already fill the cores."""
+    """One BLAS / OpenMP / XLA thread per worker process: the workers already fill the cores.
+
+    Both halves are needed: ``threadpool_limits`` reaches only the libraries already loaded (a Dask
+    worker has numpy), while a spawned process loads numpy after this runs, so its BLAS and OpenMP
+    read the environment (without it each of two workers ran two OpenBLAS threads on two cores).
+    """
+    for variable in _THREAD_VARIABLES:
+        os.environ[variable] = "1"
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
     threadpool_limits(1)
 
