@@ -60,6 +60,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -112,6 +114,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -224,6 +228,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -281,6 +287,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -406,6 +414,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -489,6 +499,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -556,6 +568,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -834,6 +848,8 @@ stages:
       - src/holigrasp/io/ros2.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/io/distortion.py
+      - src/holigrasp/io/recordings.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py

@@ -48,11 +48,12 @@ render:
     flying_pixel: 0.3       # share of the remaining edge pixels mixed between both sides
     rgb_noise_sigma: 2.0    # Gaussian colour noise, 8-bit levels
   mcap:                     # used only with source: mcap
-    directory: data/external/recordings   # *.mcap files recorded elsewhere
-    labels: data/external/labels.yaml     # file name -> {category: ..., object_id: ...}
-    color_topic: /camera/color/image_raw
-    depth_topic: /camera/depth/image_raw
-    camera_info_topic: /camera/color/camera_info
+    directory: data/external/recordings   # *.mcap, *.mcap.zstd and rosbag2 bag directories recorded elsewhere
+    labels: data/external/labels.yaml     # recording name -> {category: ..., object_id: ..., preset: ...}
+    preset: generic         # the driver's topics: generic (/camera/...), realsense, azure_kinect, orbbec
+    color_topic: null       # null = the preset's; a name here overrides it (recordings without a preset label)
+    depth_topic: null
+    camera_info_topic: null
     mask_topic: ""          # "" = the recordings carry no ground-truth mask
     pose_topic: ""          # camera pose (geometry_msgs/PoseStamped), "" = unknown
     max_sync_ns: 20000000   # colour and depth further apart than this (20 ms) are not paired

@@ -17,6 +17,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import bench_features  # noqa: E402
 import bench_gplvm  # noqa: E402
 import bench_grasping  # noqa: E402
+import bench_ingest  # noqa: E402
 import bench_metric  # noqa: E402
 import bench_prototypes  # noqa: E402
 import bench_retrain  # noqa: E402
@@ -29,6 +30,7 @@ import bench_render  # noqa: E402
 
 BENCHMARKS = [
     bench_render,
+    bench_ingest,
     bench_segment,
     bench_features,
     bench_metric,

@@ -1,8 +1,9 @@
 """DVC stage ``render``: the raw dataset, simulated (``source: sim``) or ingested (``source: mcap``).
 
 Writes ``objects.parquet``, ``captures.parquet``, one MCAP file per capture and a metrics
-JSON. All outputs are built under temporary names and swapped in together at the end, so a
-failure leaves the previous outputs as they were.
+JSON. All outputs are built under temporary names and swapped in as one unit at the end
+(:func:`holigrasp.io.outputs.replaced_together`), so a failure at any point, the swap included,
+leaves the previous outputs complete and consistent.
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ from _common import run_stage, stage_params, write_json
 from holigrasp.affordances import AFFORDANCES, column_name
 from holigrasp.catalogue.catalogue import load_catalogue
 from holigrasp.io import schemas
-from holigrasp.io.atomic import atomic_directory, atomic_path
 from holigrasp.io.ingest import ingest_recordings
+from holigrasp.io.outputs import replaced_together
 from holigrasp.io.tables import write_table
 from holigrasp.schema.render import RenderParams
 from holigrasp.sim.dataset import render_dataset
@@ -56,19 +57,19 @@ def main() -> None:
     params = stage_params(args.params, render=RenderParams).render
     catalogue = load_catalogue(args.catalogue)
     prefix = os.path.relpath(args.mcap_dir, args.captures.parent)
-    with (
-        atomic_directory(args.mcap_dir) as mcap_tmp,
-        atomic_path(args.objects) as objects_tmp,
-        atomic_path(args.captures) as captures_tmp,
-        atomic_path(args.metrics) as metrics_tmp,
-    ):
+    files = [args.objects, args.captures, args.metrics]
+    with replaced_together("render", files, [args.mcap_dir]) as tmp:
         if params.source == "sim":
-            objects, captures = render_dataset(catalogue, params, mcap_tmp, prefix, progress=not args.no_progress)
+            objects, captures = render_dataset(catalogue, params, tmp[args.mcap_dir], prefix,
+                                               progress=not args.no_progress)  # fmt: skip
+            metrics = summary(objects, captures, params.source)
         else:
-            objects, captures = ingest_recordings(params.mcap, catalogue, mcap_tmp, prefix, params.depth_encoding)
-        write_table(objects_tmp, objects, schemas.OBJECTS, schemas.METADATA)
-        write_table(captures_tmp, captures, schemas.CAPTURES, schemas.METADATA)
-        write_json(metrics_tmp, summary(objects, captures, params.source))
+            objects, captures, report = ingest_recordings(params.mcap, catalogue, tmp[args.mcap_dir], prefix,
+                                                          params.depth_encoding)  # fmt: skip
+            metrics = summary(objects, captures, params.source) | {"ingest": report.metrics()}
+        write_table(tmp[args.objects], objects, schemas.OBJECTS, schemas.METADATA)
+        write_table(tmp[args.captures], captures, schemas.CAPTURES, schemas.METADATA)
+        write_json(tmp[args.metrics], metrics)
     log.info("%d captures of %d objects -> %s", len(captures), len(objects), args.captures)
 
 

@@ -13,9 +13,9 @@ from holigrasp.io.mcap_capture import (
     McapInputError,
     RGBDFrame,
     Topics,
-    read_frames,
     write_capture,
 )
+from holigrasp.io.recordings import read_frames
 
 from recordings import synthetic_frame, write_recording
 
@@ -53,8 +53,11 @@ def test_round_trip_through_the_ros2_decoder(tmp_path, encoding):
     _, depth = messages[CANONICAL_TOPICS.depth]
     assert depth.encoding == encoding
     raw = np.frombuffer(depth.data, "<u2" if encoding == "16UC1" else "<f4").reshape(frame.depth.shape)
-    metres = raw / 1000.0 if encoding == "16UC1" else raw
-    np.testing.assert_allclose(metres, frame.depth, atol=1e-6)
+    if encoding == "16UC1":
+        np.testing.assert_allclose(raw / 1000.0, frame.depth, atol=1e-6)
+    else:  # REP 118: metres, and no measurement is NaN (not 0)
+        np.testing.assert_array_equal(np.isnan(raw), frame.depth == 0)
+        np.testing.assert_allclose(raw[frame.depth > 0], frame.depth[frame.depth > 0], atol=1e-6)
     _, info = messages[CANONICAL_TOPICS.camera_info]
     np.testing.assert_allclose(np.reshape(info.k, (3, 3)), frame.intrinsics.K)
     _, pose = messages[CANONICAL_TOPICS.pose]

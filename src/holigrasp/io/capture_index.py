@@ -10,7 +10,8 @@ from scipy.spatial.transform import Rotation
 
 from holigrasp.affordances import AFFORDANCES, column_name
 from holigrasp.catalogue.catalogue import Instance
-from holigrasp.io.mcap_capture import CANONICAL_TOPICS, RGBDFrame, Topics, read_frames
+from holigrasp.io.mcap_capture import CANONICAL_TOPICS, RGBDFrame, Topics
+from holigrasp.io.recordings import read_frames
 from holigrasp.io.schemas import CAPTURES
 
 

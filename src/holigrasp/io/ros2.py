@@ -150,6 +150,8 @@ uint32 count
 ENCODINGS: dict[str, tuple[int, np.dtype, int]] = {
     "rgb8": (3, np.dtype(np.uint8), 3),
     "bgr8": (3, np.dtype(np.uint8), 3),
+    "rgba8": (4, np.dtype(np.uint8), 4),
+    "bgra8": (4, np.dtype(np.uint8), 4),
     "mono8": (1, np.dtype(np.uint8), 1),
     "16UC1": (2, np.dtype("<u2"), 1),
     "mono16": (2, np.dtype("<u2"), 1),
@@ -169,7 +171,7 @@ def header(stamp_ns: int, frame_id: str) -> dict:
 
 def image_message(array: np.ndarray, encoding: str, stamp_ns: int, frame_id: str) -> dict:
     """A ``sensor_msgs/msg/Image`` dict for an (H, W) or (H, W, C) array, little-endian."""
-    channels, dtype, _ = ENCODINGS[encoding]
+    nbytes, dtype, _ = ENCODINGS[encoding]
     data = np.ascontiguousarray(array, dtype=dtype)
     height, width = data.shape[:2]
     return {
@@ -178,21 +180,22 @@ def image_message(array: np.ndarray, encoding: str, stamp_ns: int, frame_id: str
         "width": width,
         "encoding": encoding,
         "is_bigendian": 0,
-        "step": width * channels,
+        "step": width * nbytes,
         "data": data.tobytes(),
     }
 
 
-def camera_info_message(K: np.ndarray, width: int, height: int, stamp_ns: int, frame_id: str) -> dict:
-    """A ``sensor_msgs/msg/CameraInfo`` for an undistorted pinhole camera."""
+def camera_info_message(K: np.ndarray, width: int, height: int, stamp_ns: int, frame_id: str,
+                        distortion_model: str = "plumb_bob", d: list[float] | None = None) -> dict:  # fmt: skip
+    """A ``sensor_msgs/msg/CameraInfo``; by default an undistorted pinhole camera (``d`` all zero)."""
     P = np.zeros((3, 4))
     P[:, :3] = K
     return {
         "header": header(stamp_ns, frame_id),
         "height": height,
         "width": width,
-        "distortion_model": "plumb_bob",
-        "d": [0.0] * 5,
+        "distortion_model": distortion_model,
+        "d": [0.0] * 5 if d is None else [float(c) for c in d],
         "k": K.ravel().tolist(),
         "r": np.eye(3).ravel().tolist(),
         "p": P.ravel().tolist(),

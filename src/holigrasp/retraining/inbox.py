@@ -8,7 +8,7 @@ The inbox (``retrain.inbox``) takes three kinds of file:
 * ``*.parquet`` / ``*.csv`` demonstration files in the schema of ``data/external/README.md``.
 
 Every file is checked with the project's own ingest code before it is taken: a recording is read
-in full by :func:`holigrasp.io.ingest.read_recordings` with the configured topics (truncation, bad
+in full by :func:`holigrasp.io.ingest.check_recordings` with the configured topics (truncation, bad
 CRCs the reader catches, missing topics, unknown encodings, unpaired frames, an unknown category),
 a demonstrations file by :func:`holigrasp.grasping.demos.read_recorded` (readable, the required
 columns) and its captures must exist in ``data/raw/captures.parquet``; the row-by-row geometric
@@ -39,7 +39,7 @@ import yaml
 from holigrasp.catalogue.catalogue import Catalogue
 from holigrasp.grasping.demos import DemoInputError, read_recorded
 from holigrasp.io.atomic import atomic_path
-from holigrasp.io.ingest import IngestError, load_labels, read_recordings
+from holigrasp.io.ingest import IngestError, check_recordings, load_labels
 from holigrasp.io.mcap_capture import McapInputError
 from holigrasp.schema.base import ParamsError
 from holigrasp.schema.render import McapSourceParams
@@ -128,7 +128,7 @@ def check_recording(path: Path, label: dict[str, str], mcap: McapSourceParams, c
         (staged / LABELS).write_text(yaml.safe_dump({path.name: label}), encoding="utf-8")
         staged_params = mcap.model_copy(update={"directory": str(staged), "labels": str(staged / LABELS)})
         try:
-            read_recordings(staged_params, catalogue)
+            check_recordings(staged_params, catalogue)
         except (McapInputError, IngestError) as exc:
             raise IngestError(str(exc).replace(str(staged), str(path.parent))) from None
 

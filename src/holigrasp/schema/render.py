@@ -73,15 +73,20 @@ class SensorParams(Section):
 
 
 class McapSourceParams(Section):
-    """Recordings made elsewhere: where they are and which topics hold what."""
+    """Recordings made elsewhere: where they are and which topics hold what.
+
+    ``preset`` names a camera driver's topics (:data:`holigrasp.io.ingest.PRESETS`); a topic set
+    here (not null) overrides the preset's for every recording whose label names no preset of its own.
+    """
 
     directory: str
-    labels: str  # YAML: recording file name -> catalogue category (and optional object id)
-    color_topic: str
-    depth_topic: str
-    camera_info_topic: str
-    mask_topic: str  # "" when the recordings carry no ground-truth mask
-    pose_topic: str  # geometry_msgs/PoseStamped of the camera in the support frame, or ""
+    labels: str  # YAML: recording name -> catalogue category (and optional object id, driver preset)
+    preset: Literal["generic", "realsense", "azure_kinect", "orbbec"] = "generic"
+    color_topic: str | None = None
+    depth_topic: str | None = None
+    camera_info_topic: str | None = None
+    mask_topic: str = ""  # "" when the recordings carry no ground-truth mask
+    pose_topic: str = ""  # geometry_msgs/PoseStamped of the camera in the support frame, or ""
     max_sync_ns: int = Field(ge=0)
     frame_stride: int = Field(ge=1)
 
