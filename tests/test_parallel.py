@@ -20,6 +20,21 @@ def seeded_draw(seed: int) -> list[float]:
 
 
 @pytest.mark.unit
+def worker_threads(_: int) -> list[tuple[str, int]]:
+    """The BLAS / OpenMP pools a worker has once numpy, scipy and scikit-learn are loaded, with their threads."""
+    import scipy.linalg  # noqa: F401
+    import sklearn  # noqa: F401
+    from threadpoolctl import threadpool_info
+
+    return sorted((pool["internal_api"], pool["num_threads"]) for pool in threadpool_info())
+
+
+def test_spawned_workers_run_one_thread_per_pool():
+    """Two workers on two cores: each pool must have one thread, also those loaded after the worker started."""
+    per_worker = parallel_map(worker_threads, range(4), 2, "threads", progress=False)
+    assert all(pools and all(n == 1 for _, n in pools) for pools in per_worker), per_worker
+
+
 def test_dask_local_cluster_gives_the_local_results_in_order():
     jobs = list(range(12))[::-1]
     expected = [seeded_draw(j) for j in jobs]
