@@ -211,11 +211,19 @@ def _distinct(values: list[int]) -> bool:
     return len(set(values)) == len(values)
 
 
-def _latest(series: _Series, clock: str, t: int) -> int:
-    """The ordinal of ``series``' last message at or before ``t`` on ``clock`` (``stamp`` or ``log``), else its first."""
-    times = np.asarray(getattr(series, clock), dtype=np.int64)
-    before = np.nonzero(times <= t)[0]
-    return series.ordinals[int(before[np.argmax(times[before])]) if len(before) else 0]
+class _Latest:
+    """The latest message of one topic at or before a time, on one clock, by binary search (ties: the later message)."""
+
+    def __init__(self, series: _Series, clock: str):
+        times = np.asarray(getattr(series, clock), dtype=np.int64)
+        self.order = np.argsort(times, kind="stable")
+        self.sorted = times[self.order]
+        self.ordinals = series.ordinals
+
+    def at(self, t: int) -> int:
+        """The ordinal of the last message at or before ``t``, else of the topic's first message."""
+        i = int(np.searchsorted(self.sorted, t, side="right")) - 1
+        return self.ordinals[int(self.order[i])] if i >= 0 else self.ordinals[0]
 
 
 def plan_frames(index: dict[str, _Series], topics: Topics, max_sync_ns: int, frame_stride: int,
@@ -232,9 +240,9 @@ def plan_frames(index: dict[str, _Series], topics: Topics, max_sync_ns: int, fra
     depth_t = np.array(getattr(depth, times), dtype=np.int64)
     order = np.argsort(depth_t, kind="stable")
     sorted_t = depth_t[order]
-    others = {name: index[t] for name, t in (("pose", topics.pose), ("mask", topics.mask),
-                                             ("part_ids", topics.part_ids)) if t}  # fmt: skip
-    info = index[topics.camera_info]
+    others = {name: _Latest(index[t], times) for name, t in (("pose", topics.pose), ("mask", topics.mask),
+                                                             ("part_ids", topics.part_ids)) if t}  # fmt: skip
+    info = _Latest(index[topics.camera_info], times)
     plans, pairs = [], 0
     colour_t = getattr(colour, times)
     for k in sorted(range(len(colour_t)), key=colour_t.__getitem__):  # frames in time order, whatever the log order
@@ -253,8 +261,8 @@ def plan_frames(index: dict[str, _Series], topics: Topics, max_sync_ns: int, fra
         if (pairs - 1) % frame_stride:
             continue
         j = int(order[best])
-        plans.append(_Plan(colour.ordinals[k], depth.ordinals[j], _latest(info, times, t),
-                           tuple((name, _latest(s, times, t)) for name, s in others.items()),
+        plans.append(_Plan(colour.ordinals[k], depth.ordinals[j], info.at(t),
+                           tuple((name, latest.at(t)) for name, latest in others.items()),
                            colour.stamp[k] if clock == "header stamp" else colour.log[k], colour.log[k]))  # fmt: skip
     if not plans:
         raise McapInputError(path, topics.depth, f"no colour image has a depth image within {max_sync_ns} ns")
