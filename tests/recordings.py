@@ -25,6 +25,8 @@ def write_recording(
     compression: CompressionType = CompressionType.ZSTD,
     summary: bool = True,
     depth_scale: float | None = None,
+    chunk_index: bool = True,
+    info_stamp: int | None = None,
 ) -> None:
     """Write (stamp_ns, colour, depth-in-metres) frames; None leaves that message out.
 
@@ -32,10 +34,14 @@ def write_recording(
     ``a`` encodings add an opaque alpha); depth is stored as millimetres for ``16UC1`` and metres
     for ``32FC1``, or multiplied by ``depth_scale`` if given (a wrong unit); an unknown encoding is
     written as raw bytes of the RGB array so readers must reject it. ``log_times`` replace the
-    header stamps as log times; ``summary=False`` writes a valid file without a summary section.
+    header stamps as log times; ``summary=False`` writes a valid file without a summary section,
+    ``chunk_index=False`` one whose summary has no chunk indexes; ``info_stamp`` stamps every
+    CameraInfo alike (a driver that leaves it 0).
     """
     plain = {} if summary else {"index_types": IndexType.NONE, "repeat_channels": False, "repeat_schemas": False,
                                 "use_statistics": False, "use_summary_offsets": False}  # fmt: skip
+    if not chunk_index:
+        plain["index_types"] = IndexType.NONE
     with open(path, "wb") as stream:
         writer = Writer(stream, compression=compression, **plain)
         writer.start(profile="ros2", library="test-recorder")
@@ -54,7 +60,8 @@ def write_recording(
         for k, (stamp, rgb, depth) in enumerate(frames):
             log_time = stamp if log_times is None else log_times[k]
             if intrinsics is not None:
-                info = ros2.camera_info_message(intrinsics.K, intrinsics.width, intrinsics.height, stamp, "cam",
+                info = ros2.camera_info_message(intrinsics.K, intrinsics.width, intrinsics.height,
+                                                stamp if info_stamp is None else info_stamp, "cam",
                                                 distortion[0], distortion[1])  # fmt: skip
                 writer.add_message(channels[info_topic], log_time, ros2.encoder("sensor_msgs/msg/CameraInfo")(info),
                                    log_time)  # fmt: skip

@@ -68,7 +68,7 @@ def count_replaces(root: Path) -> int:
 def test_a_failure_at_every_step_of_the_swap_leaves_the_previous_set(previous, monkeypatch):
     root, before = previous
     steps = count_replaces(root)
-    assert steps == 8  # each of the four outputs: the previous one moved aside, the new one moved in
+    assert steps == 9  # the journal put in place; each of four outputs: the previous moved aside, the new moved in
     files, directories = layout(root)
     real = os.replace
     for failing in range(steps):
@@ -81,7 +81,7 @@ def test_a_failure_at_every_step_of_the_swap_leaves_the_previous_set(previous, m
             real(src, dst)
 
         monkeypatch.setattr(outputs.os, "replace", flaky)
-        with pytest.raises(OutputError, match="previous ones are back in place.*No space left"):
+        with pytest.raises(OutputError, match="previous (ones are back in place|outputs are untouched).*No space left"):
             with replaced_together("stage", files, directories) as tmp:
                 write_generation(tmp, files, directories, "new")
         monkeypatch.setattr(outputs.os, "replace", real)
@@ -100,7 +100,7 @@ def test_a_swap_killed_midway_is_rolled_back_by_the_next_run(previous, monkeypat
 
     def dies(src, dst):
         calls.append(src)
-        if len(calls) == 4:  # two outputs swapped, the third moved aside
+        if len(calls) == 5:  # the journal in place, two outputs swapped, the third moved aside
             raise Killed
         real(src, dst)
 
@@ -118,6 +118,7 @@ def test_a_swap_killed_midway_is_rolled_back_by_the_next_run(previous, monkeypat
 def test_the_next_run_removes_an_interrupted_runs_temporaries(previous):
     root, before = previous
     (root / "raw" / ".captures.parquet.x1y2.tmp").write_text("half a table")
+    (root / "raw" / "..objects.parquet.x1.tmp.y2.tmp").write_text("a helper's own temporary inside ours")
     (root / "raw" / ".captures.ab12.tmp").mkdir()
     (root / "raw" / ".captures.ab12.tmp" / "half.mcap").write_text("x")
     files, directories = layout(root)
@@ -133,4 +134,15 @@ def test_a_write_failure_in_the_block_is_a_message_and_touches_nothing(previous)
     with pytest.raises(OutputError, match="writing the outputs failed, the previous ones are untouched"):
         with replaced_together("stage", files, directories):
             raise PermissionError(13, "Permission denied", str(files[0]))
+    assert snapshot(root) == before
+
+
+def test_a_torn_journal_is_dropped_and_touches_nothing(previous):
+    """A journal that cannot be read was never in place (it is renamed in complete): nothing was swapped."""
+    root, before = previous
+    (root / ".stage.swap.json").write_text('[{"path": "raw/obj')
+    files, directories = layout(root)
+    with pytest.raises(ValueError, match="stop"):
+        with replaced_together("stage", files, directories):
+            raise ValueError("stop")
     assert snapshot(root) == before

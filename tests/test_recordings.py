@@ -22,7 +22,14 @@ from holigrasp.camera import Intrinsics
 from holigrasp.io.distortion import Distortion
 from holigrasp.io.ingest import PRESETS, IngestError, ingest_recordings, topics_for
 from holigrasp.io.mcap_capture import McapInputError, Topics, write_capture
-from holigrasp.io.recordings import find_recordings, read_frames, recording_of
+from holigrasp.io.recordings import (
+    find_recordings,
+    index_recording,
+    iter_frames,
+    plan_frames,
+    read_frames,
+    recording_of,
+)
 from holigrasp.schema.render import McapSourceParams
 
 from recordings import synthetic_frame, write_bag, write_recording
@@ -50,10 +57,12 @@ def error_of(path, topics=PLAIN, **kw) -> McapInputError:
 # --------------------------------------------------------------------------- faults
 
 
-def test_a_flipped_byte_inside_a_chunk_fails_its_crc(tmp_path):
+@pytest.mark.parametrize("layout", [{}, {"chunk_index": False}, {"summary": False}],
+                         ids=["indexed", "summary without chunk indexes", "no summary"])  # fmt: skip
+def test_a_flipped_byte_inside_a_chunk_fails_its_crc(tmp_path, layout):
     rgb, depth, intr = synthetic_frame()
     path = tmp_path / "rec.mcap"
-    write_recording(path, [(0, rgb, depth)], intr, compression=CompressionType.NONE)
+    write_recording(path, [(0, rgb, depth)], intr, compression=CompressionType.NONE, **layout)
     data = bytearray(path.read_bytes())
     at = data.find(rgb.tobytes()[:48]) + 100  # inside the colour image's pixels
     data[at] ^= 0xFF
@@ -89,6 +98,20 @@ def test_distinct_header_stamps_win_over_log_order(tmp_path):
     assert [f.stamp_ns for f in read] == [0, 100 * MS]
     np.testing.assert_array_equal(read[1].rgb, frames[1][0])
     assert [f.log_time_ns for f in read] == [500 * MS, 400 * MS]
+
+
+def test_a_camera_info_stamped_zero_is_matched_by_log_time(tmp_path):
+    """Every CameraInfo stamped 0 while the images have real stamps: each frame gets the one logged with it."""
+    _, _, intr = synthetic_frame()
+    path = tmp_path / "rec.mcap"
+    frames = distinct_frames(3)
+    write_recording(path, [(k * 100 * MS, rgb, depth) for k, (rgb, depth) in enumerate(frames)], intr, info_stamp=0)
+    read = read_frames(path, PLAIN, max_sync_ns=5 * MS)
+    assert [f.stamp_ns for f in read] == [0, 100 * MS, 200 * MS]
+    index = index_recording(recording_of(path), PLAIN)
+    plans, clock = plan_frames(index, PLAIN, 5 * MS, 1, path)
+    infos = index[PLAIN.camera_info].ordinals
+    assert clock == "header stamp" and [p.info for p in plans] == infos  # not the last CameraInfo for every frame
 
 
 def test_stamps_and_log_times_both_repeating_are_refused(tmp_path):
@@ -309,3 +332,53 @@ def test_ingest_without_a_label_preset_uses_the_params_topics(tmp_path, catalogu
     with pytest.raises(IngestError, match="unknown preset 'kinect2'"):
         ingest_recordings(source_params(recordings_dir, {"m.mcap": {"category": "mug", "preset": "kinect2"}}),
                           catalogue, tmp_path, "x", "16UC1")  # fmt: skip
+
+
+def test_eight_brown_conrady_coefficients_at_most():
+    assert Distortion("rational_polynomial", (0.1,) * 8).supported
+    assert not Distortion("rational_polynomial", (0.1,) * 8 + (0.01, 0.0, 0.0, 0.0)).supported  # thin prism
+    assert Distortion("equidistant", (0.0,) * 4).supported  # nothing to remove
+
+
+def streaming_peak(tmp_path: Path, n: int, form: str) -> int:
+    """Peak traced bytes while streaming an ``n``-frame 320 x 240 recording in ``form``."""
+    import tracemalloc
+
+    rng = np.random.default_rng(n)
+    intr = Intrinsics(320, 240, 250.0, 250.0, 160.0, 120.0)
+    depth = np.full((240, 320), 0.9, np.float32)
+    frames = [(k * 33 * MS, rng.integers(0, 256, (240, 320, 3), dtype=np.uint8), depth) for k in range(n)]
+    path = tmp_path / f"long{n}.mcap"
+    write_recording(path, frames, intr, compression=CompressionType.NONE, summary=form != "no summary")
+    if form == "zstd file":
+        packed = path.with_name(path.name + ".zstd")
+        packed.write_bytes(zstandard.ZstdCompressor().compress(path.read_bytes()))
+        path.unlink()
+        path = packed
+    tracemalloc.start()
+    count = sum(1 for _ in iter_frames(path, PLAIN, max_sync_ns=MS))
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert count == n
+    return peak
+
+
+@pytest.mark.parametrize("form", ["indexed", "no summary", "zstd file"])
+def test_memory_holds_a_few_frames_not_the_recording(tmp_path, form):
+    """Four times the frames, the same peak: what streaming holds does not grow with the recording."""
+    short, long = streaming_peak(tmp_path, 15, form), streaming_peak(tmp_path, 60, form)
+    decoded = 60 * 320 * 240 * (3 + 2)  # the long recording's pixels: colour and 16-bit depth
+    assert long < 1.2 * short and long < 0.25 * decoded, f"{form}: peak {short / 1e6:.1f} then {long / 1e6:.1f} MB"
+
+
+def test_recordings_whose_captures_would_share_ids_are_refused(tmp_path, catalogue):
+    rgb, depth, intr = synthetic_frame()
+    directory = tmp_path / "rec"
+    directory.mkdir()
+    write_recording(directory / "mug.mcap", [(0, rgb, depth)], intr)
+    (directory / "mug.mcap.zstd").write_bytes(
+        zstandard.ZstdCompressor().compress((directory / "mug.mcap").read_bytes())
+    )
+    params = source_params(directory, {"mug.mcap": {"category": "mug"}, "mug.mcap.zstd": {"category": "mug"}})
+    with pytest.raises(IngestError, match="'mug.mcap' and 'mug.mcap.zstd' would both give captures mug_f0000"):
+        ingest_recordings(params, catalogue, tmp_path, "x", "16UC1")

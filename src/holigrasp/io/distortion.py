@@ -39,7 +39,8 @@ class Distortion:
 
     @property
     def supported(self) -> bool:
-        return self.is_identity or self.model in BROWN_CONRADY
+        """Removable here: none, or Brown–Conrady with at most the eight coefficients the formula has."""
+        return self.is_identity or (self.model in BROWN_CONRADY and not any(self.coefficients[8:]))
 
 
 def distort_normalised(x: np.ndarray, y: np.ndarray, distortion: Distortion) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +68,7 @@ def remap(image: np.ndarray, u: np.ndarray, v: np.ndarray, nearest: bool) -> np.
     """``image`` sampled at pixel coordinates (u, v); outside the image (and for no-data depth) gives 0.
 
     ``nearest`` takes the closest pixel (depth, masks, ids); otherwise bilinear interpolation of the
-    four neighbours, rounded back to the image's integer type.
+    four neighbours (the outer half pixel clamped to the edge), rounded back to the image's integer type.
     """
     height, width = image.shape[:2]
     if nearest:
@@ -76,9 +77,9 @@ def remap(image: np.ndarray, u: np.ndarray, v: np.ndarray, nearest: bool) -> np.
         out = np.zeros_like(image)
         out[inside] = image[vi[inside], ui[inside]]
         return out
-    u0, v0 = np.floor(u).astype(int), np.floor(v).astype(int)
-    inside = (u0 >= 0) & (u0 < width - 1) & (v0 >= 0) & (v0 < height - 1)
-    u0c, v0c = np.clip(u0, 0, width - 2), np.clip(v0, 0, height - 2)
+    inside = (u >= -0.5) & (u <= width - 0.5) & (v >= -0.5) & (v <= height - 0.5)  # within the outer pixels
+    u, v = np.clip(u, 0, width - 1), np.clip(v, 0, height - 1)
+    u0c, v0c = np.minimum(np.floor(u).astype(int), width - 2), np.minimum(np.floor(v).astype(int), height - 2)
     a, b = (u - u0c)[..., None], (v - v0c)[..., None]
     pixels = image.astype(float).reshape(height, width, -1)
     top = pixels[v0c, u0c] * (1 - a) + pixels[v0c, u0c + 1] * a

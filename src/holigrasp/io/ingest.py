@@ -81,11 +81,16 @@ def load_labels(path: Path, catalogue: Catalogue) -> dict[str, dict[str, str]]:
         if entry.get("preset") not in (None, "", *PRESETS):  # "" or none: the params' topics
             raise IngestError(f"{path}: entry {name!r} names unknown preset {entry['preset']!r} "
                               f"(one of {sorted(PRESETS)})")  # fmt: skip
-        stem = str(name).removesuffix(".zstd").removesuffix(".mcap")
+        stem = recording_stem(str(name))
         labels[str(name)] = {"category": str(entry["category"]), "object_id": str(entry.get("object_id", stem))}
         if entry.get("preset"):
             labels[str(name)]["preset"] = str(entry["preset"])
     return labels
+
+
+def recording_stem(name: str) -> str:
+    """What a recording's capture ids start with: its name without ``.mcap`` / ``.mcap.zstd``."""
+    return name.removesuffix(".zstd").removesuffix(".mcap")
 
 
 def topics_for(params: McapSourceParams, preset: str = "") -> Topics:
@@ -122,6 +127,13 @@ def each_frame(params: McapSourceParams, catalogue: Catalogue,
     if not recordings:
         raise IngestError(f"{directory}: no recordings (*.mcap, *.mcap.zstd or rosbag2 bag directories) found "
                           "(render.mcap.directory)")  # fmt: skip
+    stems: dict[str, str] = {}
+    for recording in recordings:  # the capture ids are <stem>_f<k>
+        stem = recording_stem(recording.name)
+        if stem in stems:
+            raise IngestError(f"{directory}: recordings {stems[stem]!r} and {recording.name!r} would both give "
+                              f"captures {stem}_f0000, ...; rename one")  # fmt: skip
+        stems[stem] = recording.name
     labels = load_labels(Path(params.labels), catalogue)
     for recording in recordings:
         if recording.name not in labels:
@@ -163,8 +175,7 @@ def ingest_recordings(
         category, object_id = label["category"], label["object_id"]
         affordances = frozenset(catalogue.categories[category].affordances)
         objects.setdefault(object_id, object_row(object_id, category, affordances))
-        stem = recording.name.removesuffix(".zstd").removesuffix(".mcap")
-        capture_id = f"{stem}_f{k:04d}"
+        capture_id = f"{recording_stem(recording.name)}_f{k:04d}"
         write_capture(mcap_dir / f"{capture_id}.mcap", frame, depth_encoding)
         captures.append(capture_row(capture_id, object_id, category, frame, f"{mcap_prefix}/{capture_id}.mcap",
                                     depth_encoding, source="mcap", recording=recording.name))  # fmt: skip

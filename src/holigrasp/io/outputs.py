@@ -23,7 +23,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from holigrasp.errors import InputError
@@ -57,26 +57,56 @@ def _roll_back(entries: list[dict]) -> None:
 
 
 def _sweep(outputs: list[Path]) -> None:
-    """Remove the temporaries and ``.old`` copies an interrupted run left beside ``outputs``."""
+    """Remove the temporaries and ``.old`` copies an interrupted run left beside ``outputs``.
+
+    ``..<name>.*`` too: a helper that writes atomically into a handed-out temporary puts its own
+    temporary beside it.
+    """
     for path in outputs:
-        for stale in path.parent.glob(f".{path.name}.*"):
-            if stale.name.endswith((".tmp", ".old")):
-                _remove(stale)
+        for pattern in (f".{path.name}.*", f"..{path.name}.*"):
+            for stale in path.parent.glob(pattern):
+                if stale.name.endswith((".tmp", ".old")):
+                    _remove(stale)
 
 
 def recover(journal: Path) -> bool:
-    """Roll back the swap ``journal`` records, if a killed run left one; whether there was one."""
+    """Roll back the swap ``journal`` records, if a killed run left one; whether there was one.
+
+    The journal is renamed into place complete (:func:`_write_journal`), so one that cannot be read
+    was never in place when a rename of the swap ran: it is removed and nothing else is touched.
+    """
     if not journal.is_file():
         return False
-    entries = json.loads(journal.read_text(encoding="utf-8"))
+    try:
+        entries = json.loads(journal.read_text(encoding="utf-8"))
+    except ValueError:
+        entries = []
     _roll_back(entries)
     journal.unlink()
     return True
 
 
+def _write_journal(journal: Path, entries: list[dict]) -> None:
+    """The journal written to a temporary, flushed to disk and renamed: it exists complete or not at all."""
+    tmp = journal.with_name(journal.name + ".tmp")
+    try:
+        with open(tmp, "w", encoding="utf-8") as stream:
+            json.dump(entries, stream, indent=1)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, journal)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def _swap(pairs: list[tuple[Path, Path]], journal: Path) -> None:
     entries = [{"path": str(final), "existed": final.exists()} for final, _ in pairs]
-    journal.write_text(json.dumps(entries, indent=1), encoding="utf-8")
+    try:
+        _write_journal(journal, entries)
+    except OSError as exc:
+        raise OutputError(
+            f"cannot write the swap journal {journal}; the previous outputs are untouched: {exc}"
+        ) from None
     try:
         for final, tmp in pairs:
             if final.exists():
@@ -90,9 +120,14 @@ def _swap(pairs: list[tuple[Path, Path]], journal: Path) -> None:
             raise OutputError(f"swapping in the outputs failed ({exc}), and so did putting the previous ones back "
                               f"({second}); the next run rolls back by {journal}") from None  # fmt: skip
         raise OutputError(f"swapping in the outputs failed, the previous ones are back in place: {exc}") from None
-    journal.unlink()
-    for final, _ in pairs:
-        _remove(_backup(final))
+    try:
+        journal.unlink()  # the commit point: from here on the new outputs are the outputs
+    except OSError as exc:
+        raise OutputError(f"the outputs were swapped in but the journal {journal} cannot be removed, so the next "
+                          f"run will put the previous ones back: {exc}") from None  # fmt: skip
+    for final, _ in pairs:  # best effort: a copy left over here is swept by the next run
+        with suppress(OSError):
+            _remove(_backup(final))
 
 
 @contextmanager
@@ -106,6 +141,7 @@ def replaced_together(name: str, files: list[Path], directories: list[Path] = ()
     journal = Path(os.path.commonpath([p.resolve().parent for p in outputs])) / f".{name}.swap.json"
     temporaries: dict[Path, Path] = {}
     try:
+        journal.with_name(journal.name + ".tmp").unlink(missing_ok=True)  # a journal never put in place
         recover(journal)
         _sweep(outputs)
         for path in outputs:

@@ -19,8 +19,9 @@ Reading makes two passes over the files so that memory holds a few frames, not t
 Pairing: colour and depth by header stamp, nearest within ``max_sync_ns``, when the stamps are
 distinct on both topics; when they repeat (all zero, as a driver without a clock writes them) by
 log time, if those are distinct; otherwise, or when a colour image is equally near two depth
-images, the recording is refused as ambiguous. CameraInfo, pose, mask and part ids are the latest
-message at or before the colour image on the same clock (else the first).
+images, the recording is refused as ambiguous. Frames come in time order. CameraInfo, pose, mask
+and part ids are the latest message at or before the colour image, on the same clock where their
+own times are distinct and on log time otherwise (else the earliest).
 
 Checks, each a :class:`McapInputError` naming the file and the topic: a truncated or corrupt file
 (the chunk CRCs are verified), a missing or empty topic, an unknown encoding, sizes that disagree,
@@ -43,7 +44,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 import zstandard
-from mcap.reader import McapReader, NonSeekingReader, SeekingReader
+from mcap.reader import NonSeekingReader, SeekingReader
 from mcap_ros2.decoder import DecoderFactory
 
 from holigrasp.camera import Intrinsics
@@ -131,23 +132,28 @@ def find_recordings(directory: Path) -> tuple[list[Recording], dict[str, str]]:
 
 
 @contextmanager
-def _reader(path: Path, file_compressed: bool) -> Iterator[McapReader]:
-    """A reader that verifies chunk CRCs: indexed where the file has a summary, a linear scan otherwise."""
+def _reader(path: Path, file_compressed: bool) -> Iterator[tuple[NonSeekingReader, set[str] | None]]:
+    """A front-to-back reader that verifies chunk CRCs, and the file's topics if its summary lists them.
+
+    Front to back, in file order, whatever the file has: mcap's indexed reader, asked for file
+    order, reads every chunk before it yields a message, and its fallback for a file without chunk
+    indexes skips the CRC checks; a linear scan holds one chunk at a time.
+    """
     with open(path, "rb") as raw:
         if file_compressed:
             with zstandard.ZstdDecompressor().stream_reader(raw) as stream:
-                yield NonSeekingReader(stream, validate_crcs=True)
+                yield NonSeekingReader(stream, validate_crcs=True), None
             return
-        reader = SeekingReader(raw, validate_crcs=True)
-        if reader.get_summary() is None:  # a summary section is optional: read the file front to back
-            raw.seek(0)
-            yield NonSeekingReader(raw, validate_crcs=True)
-        else:
-            yield reader
+        summary = SeekingReader(raw).get_summary()  # optional in the format: None without one
+        raw.seek(0)
+        yield (
+            NonSeekingReader(raw, validate_crcs=True),
+            (None if summary is None else {c.topic for c in summary.channels.values()}),
+        )
 
 
 def _messages(recording: Recording, wanted: list[str]) -> Iterator[tuple[int, str, object, bytes, int]]:
-    """``(ordinal, topic, schema, CDR data, log time)`` of the wanted topics' messages, the same order every pass.
+    """``(ordinal, topic, schema, CDR data, log time)`` of the wanted topics' messages in file order, every pass.
 
     Raises :class:`McapInputError` for a file that cannot be read to its end, naming the file.
     """
@@ -155,14 +161,12 @@ def _messages(recording: Recording, wanted: list[str]) -> Iterator[tuple[int, st
     unpack = zstandard.ZstdDecompressor().decompress if recording.message_compressed else None
     for path in recording.files:
         try:
-            with _reader(path, recording.file_compressed) as reader:
-                summary = reader.get_summary() if isinstance(reader, SeekingReader) else None
-                if summary is not None:
-                    present = {c.topic for c in summary.channels.values()}
-                    for topic in wanted:
-                        if topic not in present and len(recording.files) == 1:
-                            raise McapInputError(path, topic, f"topic not in the recording (it has {sorted(present)})")
-                for schema, channel, message in reader.iter_messages(topics=wanted):
+            with _reader(path, recording.file_compressed) as (reader, present):
+                for topic in wanted if present is not None and len(recording.files) == 1 else ():
+                    if topic not in present:
+                        raise McapInputError(path, topic, f"topic not in the recording (it has {sorted(present)})")
+                # file order: log-time order would make the linear scan sort the whole file in memory
+                for schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=False):
                     data = unpack(message.data) if unpack else message.data
                     yield ordinal, channel.topic, schema, data, int(message.log_time)
                     ordinal += 1
@@ -212,18 +216,24 @@ def _distinct(values: list[int]) -> bool:
 
 
 class _Latest:
-    """The latest message of one topic at or before a time, on one clock, by binary search (ties: the later message)."""
+    """The latest message of one topic at or before a time, by binary search (ties: the later message).
+
+    On the pairing clock if the topic's times are distinct there, else on log time: a CameraInfo
+    stamped 0 on every message is matched by when it was logged, not always the last one (which
+    would hold every frame back until the end of the file).
+    """
 
     def __init__(self, series: _Series, clock: str):
-        times = np.asarray(getattr(series, clock), dtype=np.int64)
+        self.clock = clock if _distinct(getattr(series, clock)) else "log"
+        times = np.asarray(getattr(series, self.clock), dtype=np.int64)
         self.order = np.argsort(times, kind="stable")
         self.sorted = times[self.order]
         self.ordinals = series.ordinals
 
-    def at(self, t: int) -> int:
-        """The ordinal of the last message at or before ``t``, else of the topic's first message."""
-        i = int(np.searchsorted(self.sorted, t, side="right")) - 1
-        return self.ordinals[int(self.order[i])] if i >= 0 else self.ordinals[0]
+    def at(self, stamp: int, log_time: int) -> int:
+        """The ordinal of the last message at or before the frame's time, else of the topic's earliest."""
+        i = int(np.searchsorted(self.sorted, stamp if self.clock == "stamp" else log_time, side="right")) - 1
+        return self.ordinals[int(self.order[max(i, 0)])]
 
 
 def plan_frames(index: dict[str, _Series], topics: Topics, max_sync_ns: int, frame_stride: int,
@@ -261,8 +271,9 @@ def plan_frames(index: dict[str, _Series], topics: Topics, max_sync_ns: int, fra
         if (pairs - 1) % frame_stride:
             continue
         j = int(order[best])
-        plans.append(_Plan(colour.ordinals[k], depth.ordinals[j], info.at(t),
-                           tuple((name, latest.at(t)) for name, latest in others.items()),
+        when = (colour.stamp[k], colour.log[k])
+        plans.append(_Plan(colour.ordinals[k], depth.ordinals[j], info.at(*when),
+                           tuple((name, latest.at(*when)) for name, latest in others.items()),
                            colour.stamp[k] if clock == "header stamp" else colour.log[k], colour.log[k]))  # fmt: skip
     if not plans:
         raise McapInputError(path, topics.depth, f"no colour image has a depth image within {max_sync_ns} ns")
