@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 
 import numpy as np
@@ -107,6 +108,8 @@ def test_ingest_produces_the_same_capture_index(tmp_path, rendered):
     assert frame.mask is None and frame.camera_pose is None
     np.testing.assert_array_equal(frame.rgb, rgb)
     np.testing.assert_allclose(frame.depth, depth, atol=5e-4)  # stored as 16UC1 millimetres
+    ingest = json.loads((out / "render.json").read_text())["ingest"]
+    assert ingest["frames"] == {"kitchen_mug.mcap": 2, "table_knife.mcap": 1} and ingest["unmatched_labels"] == []
 
 
 @pytest.mark.parametrize(
