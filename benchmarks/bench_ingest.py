@@ -4,9 +4,9 @@ One recording of 300 frames (640 × 480 ``rgb8`` colour, ``16UC1`` depth, a Came
 uncompressed chunks, about 460 MB) is written once. Ours is the ``render`` stage's ingest,
 :func:`holigrasp.io.ingest.ingest_recordings`: index pass, pairing, decoding, 300 canonical
 captures written (zstd). The peer is rosbags' ``AnyReader`` deserialising every message of the file
-— reading only, no pairing or writing. Each run is a fresh process (one BLAS thread), so the peak
-resident memory (``ru_maxrss``) is that run's alone; the target is ours well under 1 GB whatever the
-recording's length (memory holds a few frames).
+— reading only, no pairing or writing. Each run is a fresh process (one BLAS thread) that reports
+its own peak resident memory (``VmHWM``, imports included); the target is ours well under 1 GB
+whatever the recording's length (memory holds a few frames).
 """
 
 from __future__ import annotations
@@ -29,7 +29,8 @@ from timing import conditions, interleaved, ratio, spread
 ROOT = Path(__file__).resolve().parents[1]
 FRAMES, WIDTH, HEIGHT = 300, 640, 480
 
-OURS = """
+OURS = (
+    """
 import sys, pathlib
 from holigrasp.catalogue.catalogue import load_catalogue
 from holigrasp.io.ingest import ingest_recordings
@@ -40,8 +41,12 @@ out = d / "out"; out.mkdir(exist_ok=True)
 _, captures, _ = ingest_recordings(params, load_catalogue(), out, "out", "16UC1")
 assert len(captures) == FRAMES, len(captures)
 """.replace("FRAMES", str(FRAMES))
+    + "\n"
+    + "PEAK"
+)
 
-PEER = """
+PEER = (
+    """
 import sys, pathlib
 from rosbags.highlevel import AnyReader
 n = 0
@@ -51,6 +56,14 @@ with AnyReader([pathlib.Path(sys.argv[1]) / "in" / "long.mcap"]) as reader:
         n += 1
 assert n == MESSAGES, n
 """.replace("MESSAGES", str(3 * FRAMES))
+    + "\n"
+    + "PEAK"
+)
+
+
+# The run's own peak resident memory: VmHWM of this process image, not ru_maxrss, which also counts the
+# pages of the (large) parent that the child had between fork and exec.
+PEAK_REPORT = 'print([line.split()[1] for line in open("/proc/self/status") if line.startswith("VmHWM")][0])'
 
 
 def write_long_recording(path: Path) -> int:
@@ -82,12 +95,11 @@ def write_long_recording(path: Path) -> int:
 def peak_run(code: str, work: Path, peaks: list[float]) -> None:
     """Run ``code`` in a fresh single-threaded interpreter; append its peak resident memory (MB)."""
     env = os.environ | {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    process = subprocess.Popen([sys.executable, "-c", code, str(work)], env=env, cwd=ROOT)
-    _, status, usage = os.wait4(process.pid, 0)
-    process.returncode = os.waitstatus_to_exitcode(status)
-    if process.returncode:
-        raise RuntimeError(f"benchmark run failed ({process.returncode}): {code[:80]}")
-    peaks.append(usage.ru_maxrss / 1024.0)  # Linux: kilobytes
+    script = code.replace("PEAK", PEAK_REPORT)
+    done = subprocess.run([sys.executable, "-c", script, str(work)], env=env, cwd=ROOT, capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"benchmark run failed ({done.returncode}): {done.stderr[-500:]}")
+    peaks.append(int(done.stdout.split()[-1]) / 1024.0)  # VmHWM is in kB
 
 
 def run() -> dict:
