@@ -4,8 +4,9 @@ Standardised Iris and Wine, 2-D latent space, 12 inducing points, ARD RBF kernel
 GPy 1.15 ``SparseGPLVM`` (the same Titsias bound; our β = 0 objective equals its
 ``log_likelihood()``) is optimised with L-BFGS and clustered by k-means on its latent means,
 as a user of GPy would; ours assigns points through the inducing points (CGPLVM, β = 1) and, for
-the like-for-like fit, the plain sparse GP-LVM (β = 0) with the same rule. Time is the mean fit
-time per seed, including JAX's compilation on the first fit of a shape.
+the like-for-like fit, the plain sparse GP-LVM (β = 0) with the same rule. The first run of each
+method is reported on its own (ours: JAX compiling the bound for these shapes); then the methods
+take turns, 3 warm runs each, and the ratio is taken run by run.
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from sklearn.metrics import adjusted_mutual_info_score
 from sklearn.preprocessing import StandardScaler
 
 from holigrasp.gplvm.cgplvm import CGPLVM
+
+from timing import conditions, interleaved, ratio, spread
 
 SEEDS = (0, 1, 2)
 M = 12
@@ -40,31 +43,49 @@ def _labels(method: str, Y: np.ndarray, k: int, seed: int) -> np.ndarray:
     return CGPLVM(k, n_inducing=M, beta=beta, random_state=seed).fit(Y).labels_
 
 
-def run() -> dict:
+def _dataset_rows(loader) -> list[list]:
+    """The three methods on one dataset: a first run each, then 3 warm runs taking turns."""
+    X, y = loader(return_X_y=True)
+    Y = StandardScaler().fit_transform(X)
+    k = len(np.unique(y))
+    amis: dict[str, list[float]] = {}
+
+    def fit_seeds(name: str) -> None:  # one contender: a fit per seed (the timed unit)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            amis[name] = [adjusted_mutual_info_score(y, _labels(name, Y, k, seed)) for seed in SEEDS]
+
+    first = {}
+    for name in METHODS:  # the first run of each: for ours JAX compiles the bound for these shapes
+        t0 = time.perf_counter()
+        fit_seeds(name)
+        first[name] = time.perf_counter() - t0
+    times = interleaved({name: (lambda n=name: fit_seeds(n)) for name in METHODS}, repeats=3, warmup=0)
     rows = []
-    for loader in (load_iris, load_wine):
-        X, y = loader(return_X_y=True)
-        Y = StandardScaler().fit_transform(X)
-        k = len(np.unique(y))
-        seconds = {}
-        for name in METHODS:
-            times, amis = [], []
-            for seed in SEEDS:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    t0 = time.perf_counter()
-                    labels = _labels(name, Y, k, seed)
-                    times.append(time.perf_counter() - t0)
-                amis.append(adjusted_mutual_info_score(y, labels))
-            seconds[name] = float(np.mean(times))
-            rows.append([loader.__name__.removeprefix("load_"), name, seconds[name], None, float(np.mean(amis)),
-                         float(np.min(amis)), float(np.max(amis))])  # fmt: skip
-        peer = seconds[METHODS[0]]
-        for row in rows[-len(METHODS) :]:
-            row[3] = peer / row[2]
+    for name in METHODS:
+        per_fit = [t / len(SEEDS) for t in times[name]]
+        rows.append([loader.__name__.removeprefix("load_"), name, f"{first[name] / len(SEEDS):.3g}",
+                     spread(per_fit), ratio(times[METHODS[0]], times[name]) if name != METHODS[0] else "",
+                     float(np.mean(amis[name])), float(np.min(amis[name])), float(np.max(amis[name]))])  # fmt: skip
+    return rows
+
+
+def run() -> dict:
+    rows = [row for loader in (load_iris, load_wine) for row in _dataset_rows(loader)]
     return {
         "title": "CGPLVM against GPy SparseGPLVM (2-D latent, 12 inducing points)",
-        "columns": ["dataset", "method", "seconds per fit", "GPy time / this", "mean AMI", "min AMI", "max AMI"],
+        "columns": [
+            "dataset",
+            "method",
+            "first run, s per fit (JAX compiles)",
+            "warm, s per fit: median (min–max) of 3",
+            "GPy time / this, run by run",
+            "mean AMI",
+            "min AMI",
+            "max AMI",
+        ],  # fmt: skip
         "rows": rows,
-        "notes": f"Seeds {list(SEEDS)}; our fits use 3 restarts from PCA (the default), GPy one optimisation from PCA.",
+        "notes": f"Seeds {list(SEEDS)}; our fits use 3 restarts from PCA (the default), GPy one optimisation from PCA. "
+        f"The methods take turns after a first run of each (timing.py); a ratio whose range holds 1 is a tie. "
+        f"{conditions()}.",
     }

@@ -1,6 +1,6 @@
 """Metric learning on the default affordance features: one RLMCA fit against LMNN and NCA.
 
-Same data in one run: the stacked features of ``data/features/objects.parquet`` (run
+Same data in one run, each fit repeated 3 times after a warm-up, the methods taking turns (timing.py): the stacked features of ``data/features/objects.parquet`` (run
 ``make repro`` first), the Pouring labels, one stratified 70/30 split, standardised; every
 method projects to d = 3 and a 3-NN classifier scores the test part. Peers: metric-learn's
 LMNN (0.7.0, through :mod:`holigrasp.metric.compat`) and scikit-learn's
@@ -31,6 +31,8 @@ from holigrasp.metric.compat import import_metric_learn
 from holigrasp.metric.lmnn import LMNN
 from holigrasp.params import load_params
 
+from timing import conditions, interleaved, ratio, spread
+
 ROOT = Path(__file__).resolve().parents[1]
 FEATURES = ROOT / "data" / "features" / "objects.parquet"
 OBJECTS = ROOT / "data" / "raw" / "objects.parquet"
@@ -59,19 +61,20 @@ def run() -> dict:
         "Diag-LMNN (holigrasp Alg. 1, d=D)": LMNN(k=3, diagonal=True),
         "NCA (scikit-learn, peer)": NeighborhoodComponentsAnalysis(n_components=3, random_state=0),
     }
-    rows, seconds = [], {}
-    for name, model in methods.items():
+
+    def fit(model):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            t0 = time.perf_counter()
-            model.fit(Xa, ya)
-            seconds[name] = time.perf_counter() - t0
+            return model.fit(Xa, ya)
+
+    times = interleaved({name: (lambda m=model: fit(m)) for name, model in methods.items()}, repeats=3)
+    ours = times["RLMCA (holigrasp, c=1, λ=300)"]
+    rows = []
+    for name, model in methods.items():  # each fitted by the runs above; scored on its last fit
         knn = KNeighborsClassifier(3).fit(model.transform(Xa), ya)
         pred = knn.predict(model.transform(Xb))
-        rows.append([name, seconds[name], None, float(f1_score(yb, pred)), float((pred == yb).mean())])
-    ours = seconds["RLMCA (holigrasp, c=1, λ=300)"]
-    for row in rows:
-        row[2] = row[1] / ours
+        rows.append([name, spread(times[name]), ratio(times[name], ours) if times[name] is not ours else "",
+                     float(f1_score(yb, pred)), float((pred == yb).mean())])  # fmt: skip
 
     settings = ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_grid), params.cv_folds,
                                 params.max_iter, params.max_iter_cv, params.tol, tuple(params.pca_grid), params.svm_c)  # fmt: skip
@@ -82,12 +85,20 @@ def run() -> dict:
             evaluate_baseline(X, y, train, test, groups, kind, settings, False, seed=0)
     one = time.perf_counter() - t0
     whole = one * len(AFFORDANCES) * len(params.modes) / params.workers
-    rows.append([f"protocol, Pouring: {params.splits} splits x CV grid, 1 process", one, None, None, None])
+    rows.append([f"protocol, Pouring: {params.splits} splits x CV grid, 1 process (one run, a workload)",
+                 f"{one:.3g}", "", None, None])  # fmt: skip
     return {
         "title": f"Metric learning on the affordance features (N={len(X)}, D={X.shape[1]}, d=3)",
-        "columns": ["what", "seconds", "time / RLMCA", "test F1", "test accuracy"],
+        "columns": [
+            "what",
+            "seconds, median (min–max) of 3 interleaved fits",
+            "time / RLMCA, run by run",
+            "test F1",
+            "test accuracy",
+        ],  # fmt: skip
         "rows": rows,
         "notes": f"Whole per-affordance protocol extrapolated from the Pouring run: {whole / 60:.1f} min for "
         f"{len(AFFORDANCES)} affordances x {len(params.modes)} split modes on {params.workers} processes "
-        "(target: under 10 minutes for the random-split protocol).",
+        f"(target: under 10 minutes for the random-split protocol). A ratio whose range holds 1 is a tie. "
+        f"{conditions()}.",
     }

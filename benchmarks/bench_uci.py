@@ -2,14 +2,14 @@
 
 Same data in one run: Iris, Wine, Vowel and Balance, 5 random stratified 70/30 splits each,
 standardised on the training part; both LMNNs learn the full metric with k = 3 and a 3-NN
-classifier scores the test part. Time is the total fit time over the splits. Below the table,
+classifier scores the test part. Time is the total fit time over the splits, the two LMNNs taking
+turns (timing.py: a warm-up, then 3 runs each, the ratio run by run). Below the table,
 Tables 0.3 and 0.4 as the ``uci_metric`` stage measured them (``data/uci/results.parquet``,
 written by ``make repro``) beside the thesis.
 """
 
 from __future__ import annotations
 
-import time
 import warnings
 from pathlib import Path
 
@@ -24,6 +24,8 @@ from holigrasp.metric.compat import import_metric_learn
 from holigrasp.metric.lmnn import LMNN
 from holigrasp.report.uci_section import accuracy_table, dimension_table
 
+from timing import conditions, interleaved, ratio, spread
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "data" / "uci" / "results.parquet"
 SPLITS = 5
@@ -34,25 +36,31 @@ def _markdown(columns, rows) -> str:
     return "\n".join(lines + ["| " + " | ".join(map(str, row)) + " |" for row in rows])
 
 
+def _dataset_row(name: str, ml) -> list:
+    """Both LMNNs on one dataset's splits: fit time (the two taking turns) and 3-NN test accuracy."""
+    X, y = load(name)
+    parts = []
+    for train, test in StratifiedShuffleSplit(SPLITS, test_size=0.3, random_state=0).split(X, y):
+        scaler = StandardScaler().fit(X[train])
+        parts.append((scaler.transform(X[train]), scaler.transform(X[test]), y[train], y[test]))
+    makers = {"ours": lambda: LMNN(k=3), "peer": lambda: ml.LMNN(n_neighbors=3, random_state=0)}
+    fitted: dict[str, list] = {}
+
+    def fit_all(who: str) -> None:  # one contender's fits over the splits (the timed unit)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            fitted[who] = [makers[who]().fit(Xa, ya) for Xa, _, ya, _ in parts]
+
+    times = interleaved({who: (lambda w=who: fit_all(w)) for who in makers}, repeats=3)
+    accuracy = {who: [KNeighborsClassifier(3).fit(m.transform(Xa), ya).score(m.transform(Xb), yb)
+                      for m, (Xa, Xb, ya, yb) in zip(fitted[who], parts, strict=True)] for who in makers}  # fmt: skip
+    return [f"{name} {X.shape}", spread(times["ours"]), spread(times["peer"]), ratio(times["peer"], times["ours"]),
+            100 * float(np.mean(accuracy["ours"])), 100 * float(np.mean(accuracy["peer"]))]  # fmt: skip
+
+
 def run() -> dict:
     ml = import_metric_learn()
-    rows = []
-    for name in DATASETS:
-        X, y = load(name)
-        seconds, accuracy = {"ours": 0.0, "peer": 0.0}, {"ours": [], "peer": []}
-        for train, test in StratifiedShuffleSplit(SPLITS, test_size=0.3, random_state=0).split(X, y):
-            scaler = StandardScaler().fit(X[train])
-            Xa, Xb = scaler.transform(X[train]), scaler.transform(X[test])
-            for who, model in (("ours", LMNN(k=3)), ("peer", ml.LMNN(n_neighbors=3, random_state=0))):
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    t0 = time.perf_counter()
-                    model.fit(Xa, y[train])
-                    seconds[who] += time.perf_counter() - t0
-                knn = KNeighborsClassifier(3).fit(model.transform(Xa), y[train])
-                accuracy[who].append(knn.score(model.transform(Xb), y[test]))
-        rows.append([f"{name} {X.shape}", seconds["ours"], seconds["peer"], seconds["peer"] / seconds["ours"],
-                     100 * float(np.mean(accuracy["ours"])), 100 * float(np.mean(accuracy["peer"]))])  # fmt: skip
+    rows = [_dataset_row(name, ml) for name in DATASETS]
     if RESULTS.exists():
         results = pd.read_parquet(RESULTS)
         notes = (
@@ -64,13 +72,17 @@ def run() -> dict:
         )
     else:
         notes = f"{RESULTS} is missing: run `make repro` for the Table 0.3/0.4 comparison."
+    notes = (
+        f"Both fitted in turn, a warm-up then 3 timed runs each (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
+        + notes
+    )
     return {
         "title": "LMNN on UCI data: holigrasp against metric-learn",
         "columns": [
             "dataset",
-            "ours (s)",
-            "metric-learn (s)",
-            "metric-learn / ours",
+            "ours (s), median (min–max) of 3",
+            "metric-learn (s), median (min–max) of 3",
+            "metric-learn / ours, run by run",
             "ours acc. %",
             "metric-learn acc. %",
         ],
