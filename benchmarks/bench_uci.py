@@ -1,6 +1,7 @@
 """LMNN on the UCI datasets: ours (thesis Alg. 1) against metric-learn's, and the Table 0.3/0.4 checks.
 
-Same data in one run: Iris, Wine, Vowel and Balance, 5 random stratified 70/30 splits each,
+Same data in one run: Iris, Wine, Vowel and Balance, and Breast Cancer (which the project never
+tuned on), 5 random stratified 70/30 splits each,
 standardised on the training part; both LMNNs learn the full metric with k = 3 and a 3-NN
 classifier scores the test part. Time is the total fit time over the splits, the two LMNNs taking
 turns (timing.py: a warm-up, then 3 runs each, the ratio run by run). Below the table,
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from sklearn.datasets import load_breast_cancer
 from sklearn.model_selection import StratifiedShuffleSplit
 from sklearn.neighbors import KNeighborsClassifier
 from sklearn.preprocessing import StandardScaler
@@ -36,9 +38,13 @@ def _markdown(columns, rows) -> str:
     return "\n".join(lines + ["| " + " | ".join(map(str, row)) + " |" for row in rows])
 
 
+# Beyond the thesis's four (never tuned on): scikit-learn's shipped copy of UCI Breast Cancer Wisconsin.
+EXTRA = {"breast_cancer": lambda: load_breast_cancer(return_X_y=True)}
+
+
 def _dataset_row(name: str, ml) -> list:
     """Both LMNNs on one dataset's splits: fit time (the two taking turns) and 3-NN test accuracy."""
-    X, y = load(name)
+    X, y = EXTRA[name]() if name in EXTRA else load(name)
     parts = []
     for train, test in StratifiedShuffleSplit(SPLITS, test_size=0.3, random_state=0).split(X, y):
         scaler = StandardScaler().fit(X[train])
@@ -60,7 +66,7 @@ def _dataset_row(name: str, ml) -> list:
 
 def run() -> dict:
     ml = import_metric_learn()
-    rows = [_dataset_row(name, ml) for name in DATASETS]
+    rows = [_dataset_row(name, ml) for name in (*DATASETS, *EXTRA)]
     if RESULTS.exists():
         results = pd.read_parquet(RESULTS)
         notes = (
