@@ -615,7 +615,10 @@ stages:
       - src/holigrasp/affordances.py
       - src/holigrasp/datasets
       - src/holigrasp/errors.py
-      - src/holigrasp/evaluation
+      - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/linear_svm.py
+      - src/holigrasp/evaluation/protocol.py
+      - src/holigrasp/evaluation/uci_protocol.py
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/schemas.py
@@ -769,6 +772,8 @@ stages:
       - src/holigrasp/__init__.py
       - src/holigrasp/datasets
       - src/holigrasp/errors.py
+      - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/mean_shift.py
       - src/holigrasp/gplvm
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py

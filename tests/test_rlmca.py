@@ -66,19 +66,26 @@ def test_loss_of_a_worked_example():
 
 @pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("loss", ["smooth_hinge", "hinge"])
-def test_compiled_kernel_equals_the_numpy_pair_weights(seed, loss):
-    """The numba kernel against the N x N reference (margin_pair_weights + pair_weighted_gradient)."""
-    X, y, rng = problem(seed, n=60, dim=6, classes=2)
+@pytest.mark.parametrize(("classes", "d", "scale"), [(2, 3, 1.0), (3, 3, 1.0), (2, 1, 1.0), (4, 2, 1.0), (2, 5, 1.0),
+                                                       (3, 3, 0.05), (2, 3, 8.0)])  # fmt: skip
+def test_compiled_kernel_equals_the_numpy_pair_weights(seed, loss, classes, d, scale):
+    """The numba kernel against the N x N reference (margin_pair_weights + pair_weighted_gradient).
+
+    Scales from every pair within reach (0.05: one grid cell holds everything) to few (8: the
+    grid's cell cap binds); a far outlier stretches one axis of the grid."""
+    X, y, rng = problem(seed, n=120, dim=6, classes=classes)
     targets = target_neighbours(X, y, 3)
     weights = len(y) / np.bincount(y)[y]
-    Z = X @ rng.normal(size=(3, X.shape[1])).T
+    Z = scale * X @ rng.normal(size=(d, X.shape[1])).T
+    Z[0] += 1e3 * scale
     value, grad_z = margin_loss_grad(Z, targets, y, weights, 1.0, 0.7, loss)
     ref_value, A = margin_pair_weights(squared_distances(Z), targets, y[:, None] != y[None, :], weights, 1.0, 0.7, loss)
     degree = A.sum(1) + A.sum(0)
     ref_grad_z = 2.0 * (degree[:, None] * Z - A @ Z - A.T @ Z)  # 2 S Z, S = diag(A1 + A'1) - A - A'
     assert value == pytest.approx(ref_value, rel=1e-12)
-    np.testing.assert_allclose(grad_z, ref_grad_z, rtol=1e-10, atol=1e-10)
-    np.testing.assert_allclose(grad_z.T @ X, pair_weighted_gradient(Z, X, A), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(grad_z, ref_grad_z, rtol=1e-9, atol=1e-9 * np.abs(ref_grad_z).max())
+    np.testing.assert_allclose(grad_z.T @ X, pair_weighted_gradient(Z, X, A), rtol=1e-9,
+                               atol=1e-9 * np.abs(ref_grad_z).max())  # fmt: skip
 
 
 def test_smooth_hinge_is_continuous_and_differentiable():

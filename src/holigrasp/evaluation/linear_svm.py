@@ -25,10 +25,9 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 def squared_hinge_objective(w: np.ndarray, X1: np.ndarray, y: np.ndarray, C: float) -> tuple[float, np.ndarray]:
     """Value and gradient of the objective (module docstring) at w̃ for X̃ = [X, 1] and y ∈ {−1, +1}."""
-    slack = 1.0 - y * (X1 @ w)
-    active = slack > 0
-    value = 0.5 * float(w @ w) + C * float((slack[active] ** 2).sum())
-    grad = w - 2.0 * C * (X1[active].T @ (slack[active] * y[active]))
+    slack = np.maximum(1.0 - y * (X1 @ w), 0.0)  # inactive samples contribute exact zeros: no row copies
+    value = 0.5 * float(w @ w) + C * float(slack @ slack)
+    grad = w - 2.0 * C * ((slack * y) @ X1)
     return value, grad
 
 

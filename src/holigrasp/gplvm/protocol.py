@@ -20,7 +20,8 @@ Preprocessing (Table 0.5) is cross-validated for the baselines (none or standard
 the GP-LVMs always standardise. Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the
 true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
 Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
-training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile.
+training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile; it runs as
+:mod:`holigrasp.evaluation.mean_shift` (scikit-learn's algorithm, every seed at once).
 """
 
 from __future__ import annotations
@@ -37,7 +38,6 @@ from sklearn.cluster import (
     AffinityPropagation,
     AgglomerativeClustering,
     Birch,
-    MeanShift,
     MiniBatchKMeans,
     estimate_bandwidth,
 )
@@ -49,6 +49,7 @@ from sklearn.model_selection import StratifiedKFold
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
+from holigrasp.evaluation.mean_shift import mean_shift, nearest
 from holigrasp.gplvm.cgplvm import CGPLVM
 
 METHODS = ("gplvm", "cgplvm", "ap", "ward", "birch", "gmm", "mbkm", "ms")
@@ -98,21 +99,23 @@ class NearestCentroidWard(ClusterMixin, BaseEstimator):
 
 
 class QuantileMeanShift(ClusterMixin, BaseEstimator):
-    """Mean Shift with the bandwidth estimated at a quantile of the pairwise distances (Table 0.5)."""
+    """Mean Shift with the bandwidth estimated at a quantile of the pairwise distances (Table 0.5).
+
+    Flat kernel, bin seeding, every point labelled (:func:`holigrasp.evaluation.mean_shift.mean_shift`:
+    scikit-learn's ``MeanShift`` algorithm, all seeds at once); where no bin seed lies near the data
+    the points themselves are the seeds.
+    """
 
     def __init__(self, quantile=0.3):
         self.quantile = quantile
 
     def fit(self, X, y=None):
         bandwidth = max(float(estimate_bandwidth(X, quantile=self.quantile)), 1e-6)
-        self.model_ = MeanShift(bandwidth=bandwidth, bin_seeding=True, cluster_all=True).fit(X)
-        if len(self.model_.cluster_centers_) == 0:  # bin seeding found no seed: fall back to every point
-            self.model_ = MeanShift(bandwidth=bandwidth, cluster_all=True).fit(X)
-        self.labels_ = self.model_.labels_
+        self.cluster_centers_, self.labels_ = mean_shift(X, bandwidth)
         return self
 
     def predict(self, X):
-        return self.model_.predict(X)
+        return nearest(np.asarray(X, dtype=np.float64), self.cluster_centers_)
 
 
 def _clusterer(method: str, setting: dict, k: int, seed: int):
