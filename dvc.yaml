@@ -157,6 +157,7 @@ stages:
       - src/holigrasp/catalogue
       - src/holigrasp/errors.py
       - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/knn.py
       - src/holigrasp/evaluation/linear_svm.py
       - src/holigrasp/evaluation/protocol.py
       - src/holigrasp/features/__init__.py
@@ -331,6 +332,7 @@ stages:
       - src/holigrasp/catalogue
       - src/holigrasp/errors.py
       - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/knn.py
       - src/holigrasp/evaluation/linear_svm.py
       - src/holigrasp/evaluation/protocol.py
       - src/holigrasp/features/__init__.py
@@ -392,6 +394,7 @@ stages:
       - src/holigrasp/catalogue
       - src/holigrasp/errors.py
       - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/knn.py
       - src/holigrasp/evaluation/linear_svm.py
       - src/holigrasp/evaluation/protocol.py
       - src/holigrasp/features
@@ -616,6 +619,7 @@ stages:
       - src/holigrasp/datasets
       - src/holigrasp/errors.py
       - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/knn.py
       - src/holigrasp/evaluation/linear_svm.py
       - src/holigrasp/evaluation/protocol.py
       - src/holigrasp/evaluation/uci_protocol.py

@@ -10,7 +10,7 @@ from sklearn.model_selection import StratifiedKFold
 from holigrasp.evaluation.protocol import (
     ProtocolSettings,
     StandardisedFolds,
-    _f1,
+    f1_positive,
     _rlmca,
     cross_validate_transform,
     evaluate_baseline,
@@ -101,9 +101,9 @@ def test_f1_from_counts_is_scikit_learns_to_the_bit():
     rng = np.random.default_rng(3)
     for n in (1, 7, 50, 333):
         truth, guess = rng.integers(0, 2, n), rng.integers(0, 2, n)
-        assert _f1(truth, guess) == f1_score(truth, guess, zero_division=0.0)
+        assert f1_positive(truth, guess) == f1_score(truth, guess, zero_division=0.0)
     nothing = np.zeros(5, int)
-    assert _f1(nothing, nothing) == f1_score(nothing, nothing, zero_division=0.0) == 0.0
+    assert f1_positive(nothing, nothing) == f1_score(nothing, nothing, zero_division=0.0) == 0.0
 
 
 def test_sharing_the_standardised_folds_gives_what_each_whole_pipeline_fit_gives():
@@ -117,7 +117,7 @@ def test_sharing_the_standardised_folds_gives_what_each_whole_pipeline_fit_gives
         return _rlmca(SETTINGS, setting["c"], setting["lam"], "random", SETTINGS.max_iter_cv, 0)
 
     targets = fold_targets(y, SETTINGS.k)
-    chosen, score, init = cross_validate_transform(make, grid, X, y, folds, _f1, lambda _: True, targets)
+    chosen, score, init = cross_validate_transform(make, grid, X, y, folds, f1_positive, lambda _: True, targets)
     pooled = []
     for setting in grid:
         truth, pred = [], []
@@ -125,7 +125,7 @@ def test_sharing_the_standardised_folds_gives_what_each_whole_pipeline_fit_gives
             model = make(setting, y[a]).fit(X[a], y[a])
             truth.append(y[b])
             pred.append(model.predict(X[b]))
-        pooled.append(_f1(np.concatenate(truth), np.concatenate(pred)))
+        pooled.append(f1_positive(np.concatenate(truth), np.concatenate(pred)))
     assert chosen == int(np.argmax(pooled)) and score == max(pooled)
     prepared = StandardisedFolds(X[train], folds)
     for f, (a, b) in enumerate(folds):

@@ -140,6 +140,26 @@ def test_same_seed_same_transform():
     np.testing.assert_array_equal(a, RLMCA(random_state=3).fit(X, y).components_)
 
 
+@pytest.mark.parametrize("grouped", [False, True])
+def test_target_neighbours_are_the_nearest_of_the_class_by_a_point_by_point_search(grouped):
+    """Against scikit-learn's NearestNeighbors, one point at a time: other groups first when grouped."""
+    from sklearn.neighbors import NearestNeighbors
+
+    X, y, rng = problem(5, n=90, dim=4, classes=3)
+    groups = rng.integers(0, 12, len(y)) if grouped else None
+    targets = target_neighbours(X, y, 3, groups)
+    for i in range(len(y)):
+        same = np.flatnonzero((y == y[i]) & (np.arange(len(y)) != i))
+        tiers = [same] if groups is None else [same[groups[same] != groups[i]], same[groups[same] == groups[i]]]
+        expected = []
+        for tier in tiers:
+            need = min(3 - len(expected), len(tier))
+            if need:
+                found = NearestNeighbors(n_neighbors=need).fit(X[tier]).kneighbors(X[i : i + 1])[1][0]
+                expected += tier[found].tolist()
+        assert targets[i].tolist() == expected, i
+
+
 def test_precomputed_targets_give_the_same_fit():
     X, y = informative_and_noise()
     groups = np.arange(len(y)) // 4

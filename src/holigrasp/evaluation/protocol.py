@@ -37,10 +37,10 @@ from sklearn.decomposition import PCA
 from sklearn.dummy import DummyClassifier
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.model_selection import ShuffleSplit, StratifiedGroupKFold, StratifiedKFold, StratifiedShuffleSplit
-from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
+from holigrasp.evaluation.knn import KNearestClassifier
 from holigrasp.evaluation.linear_svm import SquaredHingeSVC
 from holigrasp.metric.rlmca import RLMCA, target_neighbours
 from holigrasp.seeding import rng_for
@@ -109,21 +109,26 @@ def _counts(y_true, y_pred) -> tuple[int, int, int]:
     return int((truth & guess).sum()), int((~truth & guess).sum()), int((truth & ~guess).sum())
 
 
-def _f1(y_true, y_pred) -> float:
+def f1_positive(y_true, y_pred) -> float:
     """F1 of the positive class, 0 when nothing is positive: 2 tp / (2 tp + fp + fn), scikit-learn's
     ``f1_score(..., zero_division=0)`` to the last bit (the same integers, one division), without its validation."""
     tp, fp, fn = _counts(y_true, y_pred)
     return 2 * tp / (2 * tp + fp + fn) if tp + fp + fn else 0.0
 
 
+def accuracy(y_true, y_pred) -> float:
+    """Share of equal labels: scikit-learn's ``accuracy_score`` to the last bit, without its validation."""
+    return float(np.mean(np.asarray(y_true) == np.asarray(y_pred)))
+
+
 def _scores(y_true, y_pred) -> dict[str, float]:
-    return {"f1": _f1(y_true, y_pred), "accuracy": float(np.mean(np.asarray(y_true) == np.asarray(y_pred)))}
+    return {"f1": f1_positive(y_true, y_pred), "accuracy": accuracy(y_true, y_pred)}
 
 
 def _rlmca(settings: ProtocolSettings, c: float, lam: float, init, max_iter: int, seed: int) -> Pipeline:
     model = RLMCA(n_components=settings.n_components, k=settings.k, c=c, lam=lam, init=init, max_iter=max_iter,
                   tol=settings.tol, random_state=seed)  # fmt: skip
-    return Pipeline([("scale", StandardScaler()), ("rlmca", model), ("knn", KNeighborsClassifier(settings.k))])
+    return Pipeline([("scale", StandardScaler()), ("rlmca", model), ("knn", KNearestClassifier(settings.k))])
 
 
 def _trainable(y: np.ndarray, k: int) -> bool:
@@ -235,7 +240,7 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
     targets = fold_targets(yt, settings.k, None if target_groups is None else target_groups[train])
     chosen, cv_f1, init = cross_validate_transform(
         lambda s, _: _rlmca(settings, s["c"], s["lam"], "random", settings.max_iter_cv, seed),
-        grid, Xt, yt, prepared.folds, _f1, lambda labels: _trainable(labels, settings.k), targets, prepared,
+        grid, Xt, yt, prepared.folds, f1_positive, lambda labels: _trainable(labels, settings.k), targets, prepared,
     )  # fmt: skip
     c_best, lam_best = grid[chosen]["c"], grid[chosen]["lam"]
     with warnings.catch_warnings():
@@ -253,7 +258,7 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
 
 def _classifier(kind: str, settings: ProtocolSettings):
     if kind == "knn":
-        return KNeighborsClassifier(settings.k)
+        return KNearestClassifier(settings.k)
     return SquaredHingeSVC(C=settings.svm_c)  # LinearSVC's objective, solved by L-BFGS
 
 
@@ -281,7 +286,7 @@ def evaluate_baseline(X, y, train, test, groups, kind: str, settings: ProtocolSe
         for dim in dims:
             train_part, test_part = (A, B) if dim == 0 else (PA[:, :dim], PB[:, :dim])
             pred[dim].append(_classifier(kind, settings).fit(train_part, yt[a]).predict(test_part))
-    pooled = {dim: _f1(np.concatenate(truth), np.concatenate(pred[dim])) if truth else -1.0
+    pooled = {dim: f1_positive(np.concatenate(truth), np.concatenate(pred[dim])) if truth else -1.0
               for dim in dims}  # fmt: skip
     best = max(dims, key=lambda d: (pooled[d], -d))
     steps = [("scale", StandardScaler())] + (

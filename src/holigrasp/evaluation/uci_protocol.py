@@ -31,13 +31,18 @@ from itertools import product
 
 import numpy as np
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.metrics import accuracy_score, f1_score
 from sklearn.model_selection import StratifiedKFold
-from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.evaluation.protocol import StandardisedFolds, cross_validate_transform, fold_targets
+from holigrasp.evaluation.knn import KNearestClassifier
+from holigrasp.evaluation.protocol import (
+    StandardisedFolds,
+    accuracy,
+    cross_validate_transform,
+    f1_positive,
+    fold_targets,
+)
 from holigrasp.metric.lmnn import LMNN
 from holigrasp.metric.rlmca import RLMCA
 
@@ -71,7 +76,7 @@ def _trainable(k):
 
 
 def _pipeline(transform, k: int) -> Pipeline:
-    return Pipeline([("scale", StandardScaler()), ("metric", transform), ("knn", KNeighborsClassifier(k))])
+    return Pipeline([("scale", StandardScaler()), ("metric", transform), ("knn", KNearestClassifier(k))])
 
 
 def _lmca(settings: UciSettings, seed: int, balanced: bool, init="random", max_iter=None):
@@ -110,10 +115,6 @@ def _outcome(model: Pipeline) -> dict:
     return {"dimension": int(transform.components_.shape[0]), "zero_columns": int((~transform.nonzero_columns()).sum())}
 
 
-def _accuracy(y_true, y_pred) -> float:
-    return float(accuracy_score(y_true, y_pred))
-
-
 def evaluate_methods(X, y, train, test, settings: UciSettings, seed: int) -> list[dict]:
     """Table 0.3/0.4 rows (method, accuracy, dimension, zero_columns) for one split."""
     Xt, yt = X[train], y[train]
@@ -126,10 +127,10 @@ def evaluate_methods(X, y, train, test, settings: UciSettings, seed: int) -> lis
         ("lmca", [{"c": c, "n_components": d} for d, c in product(dims, settings.c_grid)]),
         ("lmca_od", [{"c": c, "n_components": dim} for c in settings.c_grid]),
     ):
-        models[name], chosen[name] = _fit_selected(Xt, yt, prepared, grid, settings, seed, True, _accuracy)
+        models[name], chosen[name] = _fit_selected(Xt, yt, prepared, grid, settings, seed, True, accuracy)
     grid = [{"c": chosen["lmca"]["c"], "n_components": d, "lam_per_pair": rel}
             for d, rel in product(dims, settings.lam_per_pair_grid)]  # fmt: skip
-    models["rlmca"], _ = _fit_selected(Xt, yt, prepared, grid, settings, seed, True, _accuracy)
+    models["rlmca"], _ = _fit_selected(Xt, yt, prepared, grid, settings, seed, True, accuracy)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         for name, diagonal in (("lmnn", False), ("diag_lmnn", True)):
@@ -137,7 +138,7 @@ def evaluate_methods(X, y, train, test, settings: UciSettings, seed: int) -> lis
                         zero_tol=settings.zero_tol)  # fmt: skip
             models[name] = _pipeline(lmnn, settings.k).fit(Xt, yt)
     return [
-        {"method": name, "accuracy": _accuracy(y[test], models[name].predict(X[test])), **_outcome(models[name])}
+        {"method": name, "accuracy": accuracy(y[test], models[name].predict(X[test])), **_outcome(models[name])}
         for name in METHODS
     ]
 
@@ -151,13 +152,10 @@ def evaluate_balancing(X, y, train, test, kept, settings: UciSettings, seed: int
     grid = [{"c": c, "n_components": d} for d, c in product(projection_dims(X.shape[1], settings.dim_fractions),
                                                             settings.c_grid)]  # fmt: skip
 
-    def f1(y_true, y_pred):
-        return float(f1_score(y_true, y_pred, zero_division=0.0))
-
     rows = []
     for balancing in BALANCING:
-        model, _ = _fit_selected(Xt, yt, prepared, grid, settings, seed, balancing == "balanced", f1)
+        model, _ = _fit_selected(Xt, yt, prepared, grid, settings, seed, balancing == "balanced", f1_positive)
         pred = model.predict(X[test])
-        rows.append({"balancing": balancing, "f1": f1(binary[test], pred),
-                     "accuracy": _accuracy(binary[test], pred), **_outcome(model)})  # fmt: skip
+        rows.append({"balancing": balancing, "f1": f1_positive(binary[test], pred),
+                     "accuracy": accuracy(binary[test], pred), **_outcome(model)})  # fmt: skip
     return rows

@@ -87,17 +87,19 @@ def target_neighbours(X: np.ndarray, y: np.ndarray, k: int, groups: np.ndarray |
     if (counts <= k).any():
         small = int(np.argmax(counts <= k))
         raise too_small(labels[small], int(counts[small]), k)
-    dist = squared_distances(X)
-    invalid = y[:, None] != y[None, :]
-    np.fill_diagonal(invalid, True)
-    if groups is not None:  # own-group candidates rank after every other-group one
-        own = np.asarray(groups)[:, None] == np.asarray(groups)[None, :]
-        dist = np.where(own, dist + (dist.max() + 1.0), dist)
-    dist[invalid] = np.inf
-    nearest = np.argpartition(dist, k - 1, axis=1)[:, :k]
-    rows = np.arange(len(y))[:, None]
-    order = np.lexsort((nearest, dist[rows, nearest]), axis=1)
-    return nearest[rows, order]
+    out = np.empty((len(y), k), dtype=np.intp)
+    for label in labels:  # one class at a time: its own distances only
+        rows = np.flatnonzero(y == label)
+        dist = squared_distances(X[rows])
+        if groups is not None:  # own-group candidates rank after every other-group one
+            own = np.asarray(groups)[rows]
+            dist[own[:, None] == own[None, :]] += dist.max() + 1.0
+        np.fill_diagonal(dist, np.inf)
+        nearest = np.argpartition(dist, k - 1, axis=1)[:, :k]
+        local = np.arange(len(rows))[:, None]
+        order = np.lexsort((nearest, dist[local, nearest]), axis=1)  # rows ascending: local order is index order
+        out[rows] = rows[nearest[local, order]]
+    return out
 
 
 def pair_weighted_gradient(Z: np.ndarray, X: np.ndarray, A: np.ndarray) -> np.ndarray:
