@@ -10,11 +10,11 @@ from sklearn.model_selection import StratifiedKFold
 from holigrasp.evaluation.protocol import (
     ProtocolSettings,
     StandardisedFolds,
-    f1_positive,
     _rlmca,
     cross_validate_transform,
     evaluate_baseline,
     evaluate_rlmca,
+    f1_positive,
     fold_targets,
     splits,
 )
