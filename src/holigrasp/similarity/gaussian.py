@@ -43,7 +43,7 @@ def fit_gaussian(samples: np.ndarray, covariance: str = "ledoit_wolf") -> Gaussi
         raise ValueError("the samples contain NaN or infinite values")
     if covariance not in SHRINKAGE:
         raise ValueError(f"covariance {covariance!r} is not one of {', '.join(SHRINKAGE)}")
-    model = SHRINKAGE[covariance](assume_centered=False).fit(samples)
+    model = SHRINKAGE[covariance](assume_centered=False, store_precision=False).fit(samples)  # no pseudo-inverse
     return Gaussian(samples.mean(0), model.covariance_, float(model.shrinkage_))
 
 

@@ -43,7 +43,8 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
-from scipy.stats import norm, skew
+from scipy.special import ndtr
+from scipy.stats import skew
 
 from holigrasp.similarity.gaussian import Gaussian, fit_gaussian, nearest_neighbours
 
@@ -100,17 +101,19 @@ def mutual_proximity(divergence: dict[tuple[str, str], float], gaussian: bool = 
     for (a, _), value in divergence.items():
         rows.setdefault(a, []).append(value)
     row = {a: np.array(v) for a, v in rows.items()}
-    if gaussian:
+    pairs = list(divergence)
+    ab = np.array([divergence[p] for p in pairs])
+    ba = np.array([divergence[(b, a)] for a, b in pairs])
+    if gaussian:  # the normal's survival function, scipy.stats.norm.sf's arithmetic on whole arrays
         moments = {a: (float(v.mean()), max(float(v.std()), np.finfo(float).tiny)) for a, v in row.items()}
-
-        def beyond(a: str, x: float) -> float:
-            return float(norm.sf(x, *moments[a]))
+        loc_a, scale_a = np.array([moments[a] for a, _ in pairs]).T
+        loc_b, scale_b = np.array([moments[b] for _, b in pairs]).T
+        share = ndtr(-((ab - loc_a) / scale_a)) * ndtr(-((ba - loc_b) / scale_b))
     else:
-
-        def beyond(a: str, x: float) -> float:
-            return float((row[a] > x).mean())
-
-    return {(a, b): 1.0 - beyond(a, d) * beyond(b, divergence[(b, a)]) for (a, b), d in divergence.items()}
+        share = np.array(
+            [(row[a] > x).mean() * (row[b] > y).mean() for (a, b), x, y in zip(pairs, ab, ba, strict=True)]
+        )
+    return {p: float(1.0 - v) for p, v in zip(pairs, share, strict=True)}
 
 
 def all_pairs_kl(gaussians: dict[str, Gaussian]) -> dict[tuple[str, str], float]:
@@ -123,14 +126,17 @@ def all_pairs_kl(gaussians: dict[str, Gaussian]) -> dict[tuple[str, str], float]
         factor = cho_factor(gaussians[a].covariance, lower=True)
         inverse[a] = cho_solve(factor, np.eye(dim))
         logdet[a] = 2.0 * float(np.log(np.diag(factor[0])).sum())
+    means = np.stack([gaussians[a].mean for a in names])
+    # tr(Σ_b⁻¹ Σ_a) for every pair at once: the covariances and inverses are symmetric
+    trace = np.stack([gaussians[a].covariance.ravel() for a in names]) @ np.stack([inverse[b].ravel() for b in names]).T
     out = {}
-    for a in names:
-        for b in names:
+    for j, b in enumerate(names):
+        diff = means[j] - means  # row i: μ_b − μ_a of a = names[i]
+        mahalanobis = ((diff @ inverse[b]) * diff).sum(1)
+        for i, a in enumerate(names):
             if a != b:
-                diff = gaussians[b].mean - gaussians[a].mean
-                trace = float((inverse[b] * gaussians[a].covariance).sum())
-                out[(a, b)] = 0.5 * (trace + float(diff @ inverse[b] @ diff) - dim + logdet[b] - logdet[a])
-    return out
+                out[(a, b)] = 0.5 * (float(trace[i, j]) + float(mahalanobis[i]) - dim + logdet[b] - logdet[a])
+    return {(a, b): out[(a, b)] for a in names for b in names if a != b}
 
 
 def hubness(neighbours: dict[str, list[tuple[str, float]]]) -> dict:
