@@ -171,7 +171,7 @@ def rlmca_loss_grad(
     (value and ∂/∂Z of the projected points Z = X Lᵀ; ∂/∂L = (∂/∂Z)ᵀ X).
     """
     L = flat_L.reshape(n_components, X.shape[1])
-    value, grad_z = margin_loss_grad(X @ L.T, targets, labels, weights, 1.0, c, loss)
+    value, grad_z = margin_loss_grad((L @ X.T).T, targets, labels, weights, 1.0, c, loss)  # Z = X Lᵀ, the faster GEMM
     grad = grad_z.T @ X
     if lam > 0:
         norms = np.linalg.norm(L, axis=0)
