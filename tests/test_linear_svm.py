@@ -1,4 +1,4 @@
-"""The L-BFGS linear SVM against scikit-learn's LinearSVC (liblinear) on the same inputs, and its gradient."""
+"""The Newton linear SVM against scikit-learn's LinearSVC (liblinear) on the same inputs, and its gradient."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ pytestmark = pytest.mark.unit
 def test_same_optimum_as_liblinear(C):
     X, y = load_breast_cancer(return_X_y=True)
     X = StandardScaler().fit_transform(X)
-    ours = SquaredHingeSVC(C=C, tol=1e-12, max_iter=5000).fit(X, y)
+    ours = SquaredHingeSVC(C=C, tol=1e-12).fit(X, y)
     peer = LinearSVC(C=C, dual=False, tol=1e-10, max_iter=100000).fit(X, y)
     X1, signs = np.hstack([X, np.ones((len(X), 1))]), np.where(y == 1, 1.0, -1.0)
     value = {m: squared_hinge_objective(np.r_[m.coef_[0], m.intercept_], X1, signs, C)[0] for m in (ours, peer)}

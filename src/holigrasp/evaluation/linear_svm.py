@@ -1,15 +1,19 @@
-"""A binary linear SVM with liblinear's objective, solved by L-BFGS: the protocol's SVM baseline.
+"""A binary linear SVM with liblinear's objective, solved by Newton's method: the protocol's SVM baseline.
 
 scikit-learn's ``LinearSVC`` (the thesis used LibSVM's linear SVM through scikit-learn)
 minimises, for labels y_i ∈ {−1, +1} and x̃_i = [x_i, 1] (the intercept as a feature of scale 1,
 penalised like the weights),
 
-    ½ ‖w̃‖² + C Σ_i max(0, 1 − y_i w̃·x̃_i)²                        (squared hinge, l2 penalty)
+    f(w̃) = ½ ‖w̃‖² + C Σ_i max(0, 1 − y_i w̃·x̃_i)²                  (squared hinge, l2 penalty)
 
-which is smooth (its gradient is continuous), so L-BFGS solves it in a few dozen matrix-vector
-products. On the grasp features (1,250 × 400, classes far from separable) liblinear's solvers
-took 0.2–5 s per fit; this takes tens of milliseconds and reaches the same optimum (tested
-against ``LinearSVC`` with a tight tolerance).
+which is piecewise quadratic and strictly convex. On the active set A (1 − y_i w̃·x̃_i > 0) it
+is the quadratic with Hessian H = I + 2C X̃_Aᵀ X̃_A, so a Newton step solves H p = −∇f exactly
+(a Cholesky factor, D + 1 ≤ a few hundred) and the method stops after a handful of steps once
+A no longer changes: the finite Newton method of Keerthi & DeCoste (JMLR 2005), here with an
+Armijo backtracking line search for its convergence guarantee. On the grasp features (1,030 ×
+407, classes far from separable) L-BFGS needed 350 iterations (0.2 s) to reach a relative
+objective change of 10⁻⁶, liblinear's solvers 0.2–5 s; Newton reaches a gradient 10⁻⁸ times the
+initial one in about ten steps (tested against ``LinearSVC`` with a tight tolerance).
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from __future__ import annotations
 from numbers import Real
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.linalg import cho_factor, cho_solve
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
@@ -37,12 +41,12 @@ class SquaredHingeSVC(ClassifierMixin, BaseEstimator):
     Parameters
     ----------
     C : float, default=1.0
-    tol : float, default=1e-6   L-BFGS stops when an iteration lowers the objective by less than this (relative).
-    max_iter : int, default=1000
+    tol : float, default=1e-8   Newton stops when the gradient's norm is below this times its norm at w̃ = 0.
+    max_iter : int, default=100  Newton steps at most.
 
     Attributes
     ----------
-    coef_ : (1, D); intercept_ : (1,); classes_ : the two labels; n_iter_ : L-BFGS iterations.
+    coef_ : (1, D); intercept_ : (1,); classes_ : the two labels; n_iter_ : Newton steps.
     """
 
     _parameter_constraints: dict = {
@@ -51,7 +55,7 @@ class SquaredHingeSVC(ClassifierMixin, BaseEstimator):
         "max_iter": [Interval(Real, 1, None, closed="left")],
     }
 
-    def __init__(self, C=1.0, *, tol=1e-6, max_iter=1000):
+    def __init__(self, C=1.0, *, tol=1e-8, max_iter=100):
         self.C = C
         self.tol = tol
         self.max_iter = max_iter
@@ -64,10 +68,25 @@ class SquaredHingeSVC(ClassifierMixin, BaseEstimator):
             raise ValueError(f"SquaredHingeSVC is binary; y has {len(self.classes_)} classes")
         signs = np.where(y_idx == 1, 1.0, -1.0)
         X1 = np.hstack([X, np.ones((len(X), 1))])
-        result = minimize(squared_hinge_objective, np.zeros(X1.shape[1]), args=(X1, signs, float(self.C)), jac=True,
-                          method="L-BFGS-B", options={"maxiter": int(self.max_iter), "ftol": self.tol, "gtol": 1e-8})  # fmt: skip
-        self.coef_, self.intercept_ = result.x[None, :-1], result.x[-1:]
-        self.n_iter_ = int(result.nit)
+        w, C = np.zeros(X1.shape[1]), float(self.C)
+        value, grad = squared_hinge_objective(w, X1, signs, C)
+        stop = self.tol * np.linalg.norm(grad)
+        self.n_iter_ = 0
+        while np.linalg.norm(grad) > stop and self.n_iter_ < self.max_iter:
+            self.n_iter_ += 1
+            active = X1[signs * (X1 @ w) < 1.0]
+            hessian = 2.0 * C * (active.T @ active)
+            hessian[np.diag_indices_from(hessian)] += 1.0
+            step = -cho_solve(cho_factor(hessian, lower=True), grad)
+            slope, t = float(grad @ step), 1.0
+            while True:  # Armijo backtracking: the full step is taken once the active set has settled
+                candidate = w + t * step
+                new_value, new_grad = squared_hinge_objective(candidate, X1, signs, C)
+                if new_value <= value + 1e-4 * t * slope or t < 1e-12:
+                    break
+                t *= 0.5
+            w, value, grad = candidate, new_value, new_grad
+        self.coef_, self.intercept_ = w[None, :-1], w[-1:]
         return self
 
     def decision_function(self, X):

@@ -259,7 +259,7 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
 def _classifier(kind: str, settings: ProtocolSettings):
     if kind == "knn":
         return KNearestClassifier(settings.k)
-    return SquaredHingeSVC(C=settings.svm_c)  # LinearSVC's objective, solved by L-BFGS
+    return SquaredHingeSVC(C=settings.svm_c)  # LinearSVC's objective, solved by Newton's method
 
 
 def evaluate_baseline(X, y, train, test, groups, kind: str, settings: ProtocolSettings, grouped: bool, seed: int,
