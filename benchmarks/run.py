@@ -19,6 +19,7 @@ import bench_gplvm  # noqa: E402
 import bench_grasping  # noqa: E402
 import bench_ingest  # noqa: E402
 import bench_metric  # noqa: E402
+import bench_protocol  # noqa: E402
 import bench_prototypes  # noqa: E402
 import bench_retrain  # noqa: E402
 import bench_segment  # noqa: E402
@@ -34,6 +35,7 @@ BENCHMARKS = [
     bench_segment,
     bench_features,
     bench_metric,
+    bench_protocol,
     bench_uci,
     bench_gplvm,
     bench_grasping,

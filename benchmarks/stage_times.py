@@ -5,15 +5,19 @@ when it has finished, unless the lock entry it would write is already there (a s
 outputs its lock records): then the stage ends where the next one starts, or at DVC's closing
 lines. ``make repro`` pipes its output through ``python benchmarks/stage_times.py record`` (which
 echoes every line at once), and a stage's wall time is between its start and its end. A stage that
-fails (an ``ERROR`` line) and stages DVC skips keep their last measured time. The record (JSON: stage → minutes and when measured) is
-machine-local, ``.dvc/tmp/stage_times.json``; ``make bench`` turns it into a table of BENCHMARKS.md,
-so a slower stage shows up as a number in that file's diff.
+fails (an ``ERROR`` line) and stages DVC skips keep their last measured time. Beside each time goes
+the share of the machine's CPU time the hypervisor gave to other guests while the stage ran ("steal",
+from ``/proc/stat``): on a shared virtual machine a stage's minutes grow with it, so a slower stage
+with a high steal share is the host's doing, not the code's. The record (JSON: stage → minutes, steal
+share and when measured) is machine-local, ``.dvc/tmp/stage_times.json``; ``make bench`` turns it into
+a table of BENCHMARKS.md, so a slower stage shows up as a number in that file's diff.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 import time
@@ -30,30 +34,56 @@ FINISHED = re.compile(r"^(Updating lock file|Use `dvc push`|To track the changes
 FAILED = re.compile(r"^ERROR")
 
 
+def cpu_counters() -> tuple[float, float, float]:
+    """(stolen, all, busy) CPU seconds since boot, summed over the CPUs, from ``/proc/stat``; zeros where there is none.
+
+    busy is user + nice + system + irq + softirq: the work done, which unlike the wall time does not grow
+    when the hypervisor steals time."""
+    try:
+        fields = Path("/proc/stat").read_text(encoding="ascii").split("\n", 1)[0].split()[1:9]
+    except OSError:
+        return 0.0, 0.0, 0.0
+    user, nice, system, idle, iowait, irq, softirq, steal = ([int(v) for v in fields] + [0] * 8)[:8]
+    tick = os.sysconf("SC_CLK_TCK")
+    busy = user + nice + system + irq + softirq
+    return steal / tick, (busy + idle + iowait + steal) / tick, busy / tick
+
+
 def stage_minutes(lines: Iterable[str], clock: Callable[[], float] = time.monotonic,
-                  echo: Callable[[str], None] | None = None) -> dict[str, float]:  # fmt: skip
-    """Minutes of every stage that ran to its end in ``lines`` (a ``dvc repro`` output, read as it comes), each
-    line echoed first."""
-    minutes, current, since = {}, None, 0.0
+                  echo: Callable[[str], None] | None = None,
+                  counters: Callable[[], tuple[float, float, float]] = cpu_counters) -> dict[str, dict]:  # fmt: skip
+    """``{stage: {"minutes", "cpu_minutes", "steal"}}`` of every stage that ran to its end in ``lines`` (a ``dvc
+    repro`` output, read as it comes), each line echoed first. ``cpu_minutes``: the CPU time the machine spent
+    working during the stage (all CPUs); ``steal``: the share of CPU time stolen. Both None when unknown."""
+    out, current, since, at = {}, None, 0.0, (0.0, 0.0, 0.0)
+
+    def finish(stage: str, now: float, cpu: tuple[float, float, float]) -> None:
+        (steal, total, busy), known = cpu, cpu[1] > at[1]
+        out[stage] = {"minutes": (now - since) / 60.0,
+                      "cpu_minutes": round((busy - at[2]) / 60.0, 2) if known else None,
+                      "steal": round((steal - at[0]) / (total - at[1]), 3) if known else None}  # fmt: skip
+
     for line in lines:
         if echo is not None:
             echo(line)
         started = STARTED.match(line)
         if started:
-            now = clock()
+            now, cpu = clock(), counters()
             if current is not None:  # the previous stage's lock entry was already up to date
-                minutes[current] = (now - since) / 60.0
-            current, since = started.group(1), now
+                finish(current, now, cpu)
+            current, since, at = started.group(1), now, cpu
         elif current is not None and FINISHED.match(line):
-            minutes[current], current = (clock() - since) / 60.0, None
+            finish(current, clock(), counters())
+            current = None
         elif FAILED.match(line):
             current = None
-    return minutes
+    return out
 
 
-def merged(record: dict, minutes: dict[str, float], when: str) -> dict:
-    """The record with the stages that ran replaced by their new times."""
-    return {**record, **{stage: {"minutes": round(m, 2), "measured": when} for stage, m in minutes.items()}}
+def merged(record: dict, stages: dict[str, dict], when: str) -> dict:
+    """The record with the stages that ran replaced by their new times (and steal shares)."""
+    return {**record, **{stage: {"minutes": round(t["minutes"], 2), "cpu_minutes": t.get("cpu_minutes"),
+                                 "steal": t.get("steal"), "measured": when} for stage, t in stages.items()}}  # fmt: skip
 
 
 def record(path: Path) -> None:
@@ -63,27 +93,34 @@ def record(path: Path) -> None:
         sys.stdout.write(line)
         sys.stdout.flush()
 
-    minutes = stage_minutes(sys.stdin, echo=echo)
-    if minutes:
+    stages = stage_minutes(sys.stdin, echo=echo)
+    if stages:
         old = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
         path.parent.mkdir(parents=True, exist_ok=True)
         when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-        path.write_text(json.dumps(merged(old, minutes, when), indent=1, sort_keys=True) + "\n", encoding="utf-8")
+        path.write_text(json.dumps(merged(old, stages, when), indent=1, sort_keys=True) + "\n", encoding="utf-8")
 
 
 def run(path: Path = RECORD) -> dict:
     """The BENCHMARKS.md table of the recorded stage times (benchmarks/run.py)."""
     times = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
     order = list(yaml.safe_load((ROOT / "dvc.yaml").read_text(encoding="utf-8"))["stages"])
-    rows = [[stage, times[stage]["minutes"], times[stage]["measured"]]
+    rows = [[stage, times[stage]["minutes"], times[stage].get("cpu_minutes"), _percent(times[stage].get("steal")),
+             times[stage]["measured"]]
             for stage in sorted(times, key=lambda s: (order.index(s) if s in order else len(order), s))]  # fmt: skip
     total = sum(t["minutes"] for t in times.values())
     shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
     notes = (f"Sum {total:.1f} minutes over {len(rows)} stages (the budget is 30 on 2 cores). Wall times from "
-             f"`make repro` on this machine ({shown}); a stage DVC skipped keeps its last time."
+             f"`make repro` on this machine ({shown}); a stage DVC skipped keeps its last time. Steal: the share "
+             f"of CPU time the hypervisor gave other guests during the stage; CPU minutes: the work done on all cores "
+             f"during it, which steal does not inflate (blank: not recorded)."
              if rows else f"No `make repro` recorded on this machine yet ({shown}): run it, then `make bench`.")  # fmt: skip
     return {"title": "Pipeline stage times (the last `make repro` of each stage)",
-            "columns": ["stage", "minutes", "measured"], "rows": rows, "notes": notes}  # fmt: skip
+            "columns": ["stage", "minutes", "CPU minutes", "CPU steal", "measured"], "rows": rows, "notes": notes}  # fmt: skip
+
+
+def _percent(share: float | None) -> str:
+    return "" if share is None else f"{100 * share:.0f} %"
 
 
 def main() -> None:
@@ -95,7 +132,8 @@ def main() -> None:
         record(args.record)
     else:
         table = run(args.record)
-        print("".join(f"{s:<20} {m:>6.1f}  {w}\n" for s, m, w in table["rows"]) + table["notes"])
+        print("".join(f"{s:<20} {m:>6.1f}  {'' if c is None else f'{c:.1f}':>6}  {st:>5}  {w}\n"
+                      for s, m, c, st, w in table["rows"]) + table["notes"])  # fmt: skip
 
 
 if __name__ == "__main__":

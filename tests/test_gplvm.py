@@ -82,6 +82,19 @@ def test_merging_follows_the_inducing_correlations(linkage):
     assert merge_inducing(Kmm, owners, 4, linkage).tolist() == [0, 1, 2, 3, 3]
 
 
+@pytest.mark.parametrize(("linkage", "chain", "bridge"), [("single", [0, 0, 0, 1], [0, 0, 0, 1]),
+                                                         ("complete", [0, 0, 1, 1], [0, 0, 1, 1]),
+                                                         ("average", [0, 0, 1, 1], [0, 0, 0, 1])])  # fmt: skip
+def test_the_three_linkages_merge_differently(linkage, chain, bridge):
+    """A chain 0-1-2-3 (single linkage follows it, complete and average do not), and a bridge: 2 correlates
+    strongly with 0 but not with 0's partner 1 (average and single join 2 to {0, 1}, complete does not)."""
+    chained = np.array([[1, 0.9, 0.1, 0.1], [0.9, 1, 0.85, 0.1], [0.1, 0.85, 1, 0.8], [0.1, 0.1, 0.8, 1]])
+    bridged = np.array([[1, 0.95, 0.9, 0.1], [0.95, 1, 0.2, 0.1], [0.9, 0.2, 1, 0.5], [0.1, 0.1, 0.5, 1]])
+    owners = np.arange(4)
+    assert merge_inducing(chained, owners, 2, linkage).tolist() == chain
+    assert merge_inducing(bridged, owners, 2, linkage).tolist() == bridge
+
+
 def test_cgplvm_recovers_separated_clusters_and_assigns_new_points():
     Y, y = blobs()
     model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=2, random_state=0).fit(Y)

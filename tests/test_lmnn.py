@@ -90,7 +90,7 @@ def test_lmnn_learns_to_ignore_noise_features(diagonal):
 
 
 def test_lmnn_matches_metric_learn_on_iris():
-    """The peer implementation (optional: installed by `make bench`) reaches the same accuracy."""
+    """The peer (installed by the Makefile's setup, --no-deps, behind the compat shim) reaches the same accuracy."""
     from holigrasp.metric.compat import import_metric_learn
 
     ml = pytest.importorskip("metric_learn") and import_metric_learn()

@@ -58,6 +58,7 @@ def test_gaussian_mutual_proximity_against_the_normal_survival_by_hand():
         mean, sd = statistics.fmean(row[a]), statistics.pstdev(row[a])
         return 0.5 * math.erfc((x - mean) / (sd * math.sqrt(2)))
 
+    assert mutual_proximity({}) == mutual_proximity({}, gaussian=True) == {}  # fewer than two labels
     mp = mutual_proximity(d, gaussian=True)
     for (a, b), value in d.items():
         assert mp[(a, b)] == pytest.approx(1.0 - survival(a, value) * survival(b, d[(b, a)]), rel=1e-12)

@@ -10,6 +10,7 @@ from sklearn.model_selection import StratifiedKFold
 from holigrasp.evaluation.protocol import (
     ProtocolSettings,
     StandardisedFolds,
+    _folds,
     _rlmca,
     cross_validate_transform,
     evaluate_baseline,
@@ -78,6 +79,43 @@ def test_rlmca_protocol_learns_the_informative_feature(grouped):
     assert result["lam"] in SETTINGS.lam_grid and result["components"].shape == (2, X.shape[1])
     magnitudes = np.linalg.norm(result["components"], axis=0)
     assert magnitudes.argmax() == 0
+
+
+def test_final_fit_starts_from_the_best_scoring_cross_validation_transform(monkeypatch):
+    """§3.d.1: every CV fit starts at random; the final fit starts from the one fold model that scored best.
+
+    Each CV model is rescored here from its own transform (a 3-NN on its fold's standardised rows)."""
+    from sklearn.neighbors import KNeighborsClassifier
+
+    from holigrasp.metric.rlmca import RLMCA
+
+    fits = []
+    original = RLMCA.fit
+
+    def spy(self, X, y, **kwargs):
+        init = self.init if isinstance(self.init, str) else self.init.copy()
+        out = original(self, X, y, **kwargs)
+        fits.append((init, X, y, self.components_.copy()))
+        return out
+
+    monkeypatch.setattr(RLMCA, "fit", spy)
+    X, y, groups = grouped_problem(seed=4)
+    train, test = splits(y, groups, "random", 1, 0.3, seed=5)[0]
+    evaluate_rlmca(X, y, train, test, groups, SETTINGS, False, seed=0)
+    *cv, final = fits
+    assert all(init == "random" for init, *_ in cv) and len(cv) == SETTINGS.cv_folds * len(SETTINGS.lam_grid)
+    prepared = StandardisedFolds(X[train], _folds(y[train], groups[train], SETTINGS.cv_folds, 0, False))
+    scores = []
+    for index, (_, _, _, L) in enumerate(cv):  # fold-major: the settings of fold 0, then of fold 1 ...
+        f = index // len(SETTINGS.lam_grid)
+        A, B = prepared.scaled(f)
+        a, b = prepared.folds[f]
+        guess = KNeighborsClassifier(3).fit(A @ L.T, y[train][a]).predict(B @ L.T)
+        scores.append(f1_score(y[train][b], guess))
+    settings = len(SETTINGS.lam_grid)
+    tied = [i for i, v in enumerate(scores) if v == max(scores)]
+    best = min(tied, key=lambda i: (i % settings, i // settings))  # ties: the earlier setting, then the earlier fold
+    np.testing.assert_array_equal(final[0], cv[best][3])
 
 
 @pytest.mark.parametrize("kind, floor", [("knn", 0.7), ("svm", 0.85)])  # kNN suffers from the 6 noise dimensions

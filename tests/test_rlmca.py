@@ -126,12 +126,24 @@ def test_knn_pipeline_classifies_iris():
     assert model[0].transform(X).shape == (150, 2) and model[0].components_.shape == (2, 4)
 
 
-def test_balanced_weights_change_the_solution():
-    X, y = informative_and_noise()
-    y = (np.arange(len(y)) < 20).astype(int)  # 20 against 100
-    a = RLMCA(n_components=2, balanced=True, random_state=0).fit(X, y).components_
-    b = RLMCA(n_components=2, balanced=False, random_state=0).fit(X, y).components_
-    assert not np.allclose(a, b)
+@pytest.mark.parametrize("balanced", [True, False])
+def test_fit_weighs_each_point_by_n_over_its_class_size(balanced, monkeypatch):
+    """Eq. 13: the objective fit minimises gets w_i = N / N_{y_i} (30 and 10 members: 4/3 and 4), or 1."""
+    import holigrasp.metric.rlmca as module
+
+    seen = []
+    original = module.rlmca_loss_grad
+
+    def spy(flat_L, X, targets, labels, weights, *rest):
+        seen.append(np.array(weights))
+        return original(flat_L, X, targets, labels, weights, *rest)
+
+    monkeypatch.setattr(module, "rlmca_loss_grad", spy)
+    X, y = informative_and_noise(n=40)
+    y = np.r_[np.zeros(30, int), np.ones(10, int)]
+    RLMCA(n_components=2, lam=1.0, balanced=balanced, max_iter=5, random_state=0).fit(X, y)
+    expected = np.where(y == 0, 40 / 30, 40 / 10) if balanced else np.ones(40)
+    assert seen and all(np.array_equal(w, expected) for w in seen)
 
 
 def test_same_seed_same_transform():
@@ -147,6 +159,9 @@ def test_target_neighbours_are_the_nearest_of_the_class_by_a_point_by_point_sear
 
     X, y, rng = problem(5, n=90, dim=4, classes=3)
     groups = rng.integers(0, 12, len(y)) if grouped else None
+    if grouped:  # class 0 all in group 0 but two points: the rest have 2 other-group targets, the third their own
+        groups[(y == 0)] = 0
+        groups[np.flatnonzero(y == 0)[:2]] = 1
     targets = target_neighbours(X, y, 3, groups)
     for i in range(len(y)):
         same = np.flatnonzero((y == y[i]) & (np.arange(len(y)) != i))
@@ -188,7 +203,7 @@ def test_bad_precomputed_targets(bad, message):
     [
         (lambda X, y: (X, np.r_[np.zeros(len(y) - 3), np.ones(3)]), RLMCA(k=3),
          "class 1.0 has 3 members; k=3 target neighbours need at least 4"),
-        (lambda X, y: (X, y), RLMCA(n_components=11), "n_components (11) cannot be greater than the number of features (10)"),
+        (lambda X, y: (X, y), RLMCA(n_components=11), "n_components (11) cannot be greater than X's 10 feature(s)"),
         (lambda X, y: (np.where(np.eye(*X.shape, dtype=bool), np.nan, X), y), RLMCA(), "Input X contains NaN"),
         (lambda X, y: (X, np.zeros(len(y))), RLMCA(), "at least two classes"),
         (lambda X, y: (X, y), RLMCA(lam=-1.0), "The 'lam' parameter of RLMCA must be a float in the range [0.0, inf). Got -1.0"),

@@ -21,8 +21,11 @@ OUTPUT = ["Running stage 'render':\n", "> python stages/render.py\n", "Updating 
 def test_a_stage_lasts_from_its_start_to_its_lock_update_and_a_failed_one_is_not_timed():
     ticks = iter([0.0, 90.0, 100.0, 160.0, 170.0])  # render 0-90 s, features 100-160 s, affordances from 170 s
     echoed = []
-    minutes = stage_minutes(OUTPUT, clock=lambda: next(ticks), echo=echoed.append)
-    assert minutes == {"render": 1.5, "features": 1.0}
+    # (stolen, all, busy) CPU seconds at each start and end: render 30 of 180 s stolen, 120 s of work
+    cpu = iter([(0, 0, 0), (30, 180, 120), (30, 180, 120), (30, 300, 240), (40, 400, 300)])
+    stages = stage_minutes(OUTPUT, clock=lambda: next(ticks), echo=echoed.append, counters=lambda: next(cpu))
+    assert stages == {"render": {"minutes": 1.5, "cpu_minutes": 2.0, "steal": 0.167},
+                      "features": {"minutes": 1.0, "cpu_minutes": 2.0, "steal": 0.0}}  # fmt: skip
     assert echoed == OUTPUT  # every line passed through, skipped and failed stages included
 
 
@@ -31,15 +34,20 @@ def test_a_stage_whose_lock_entry_is_unchanged_ends_where_the_next_starts_or_at_
               "Updating lock file 'dvc.lock'\n", "Running stage 'summary':\n", "\n",
               "Use `dvc push` to send your updates to remote storage.\n"]  # fmt: skip
     ticks = iter([0.0, 120.0, 150.0, 160.0, 166.0])
-    assert stage_minutes(output, clock=lambda: next(ticks)) == {"uci_metric": 2.0, "similarity": 0.5, "summary": 0.1}
+    stages = stage_minutes(output, clock=lambda: next(ticks), counters=lambda: (0.0, 0.0, 0.0))
+    assert {s: t["minutes"] for s, t in stages.items()} == {"uci_metric": 2.0, "similarity": 0.5, "summary": 0.1}
+    assert {(t["steal"], t["cpu_minutes"]) for t in stages.values()} == {(None, None)}  # unknown, not zero
 
 
 def test_skipped_stages_keep_their_last_time_and_the_table_sums_them(tmp_path):
     old = {"segment": {"minutes": 2.7, "measured": "then"}, "render": {"minutes": 9.0, "measured": "then"}}
     record = tmp_path / "times.json"
-    record.write_text(json.dumps(merged(old, {"render": 0.6}, "now")))
+    record.write_text(json.dumps(merged(old, {"render": {"minutes": 0.6, "cpu_minutes": 1.1, "steal": 0.25}}, "now")))
     table = run(record)
-    assert table["rows"] == [["render", 0.6, "now"], ["segment", 2.7, "then"]]  # in dvc.yaml's order
+    assert table["rows"] == [
+        ["render", 0.6, 1.1, "25 %", "now"],
+        ["segment", 2.7, None, "", "then"],
+    ]  # dvc.yaml's order
     assert table["notes"].startswith("Sum 3.3 minutes over 2 stages")
 
 

@@ -51,7 +51,8 @@ def climb(X: np.ndarray, seeds: np.ndarray, bandwidth: float, max_iter: int) -> 
         for row, seed in enumerate(moving):
             members = X[within[row]]
             if not len(members):
-                continue  # no point within reach: dropped, as scikit-learn's
+                counts[seed] = 0  # no point within reach: dropped, as scikit-learn's
+                continue
             old = means[seed].copy()
             means[seed] = np.mean(members, axis=0)
             counts[seed] = len(members)

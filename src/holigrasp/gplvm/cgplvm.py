@@ -35,6 +35,7 @@ Choices where the thesis is silent or ambiguous:
 
 from __future__ import annotations
 
+import warnings
 from functools import lru_cache
 from numbers import Integral, Real
 
@@ -182,7 +183,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
     Attributes
     ----------
     latent_ (N, q), inducing_ (M, q), variance_, lengthscales_ (q,), noise_, objective_ (bound + log prior),
-    bound_, log_prior_, inducing_clusters_ (M,), labels_ (N,), mean_ (D,).
+    bound_, log_prior_, inducing_clusters_ (M,), labels_ (N,), mean_ (D,). ``labels_`` can hold fewer than
+    ``n_clusters`` clusters (when the training points own the inducing points of fewer): fit warns then.
     """
 
     _parameter_constraints: dict = {
@@ -253,6 +255,11 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         owners = self._kernel(self.latent_, self.inducing_).argmax(1)
         self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters, self.linkage)
         self.labels_ = self.inducing_clusters_[owners]
+        found = len(np.unique(self.labels_))
+        if found < self.n_clusters:
+            warnings.warn(f"CGPLVM found {found} of the {self.n_clusters} clusters asked for: the training points "
+                          f"fall on the inducing points of {found} (scale the data, or fit more inducing points)",
+                          UserWarning, stacklevel=2)  # fmt: skip
         return self
 
     def _kernel(self, A, B) -> np.ndarray:

@@ -36,7 +36,7 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.base import BaseEstimator, _fit_context
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import validate_data
@@ -47,6 +47,7 @@ from holigrasp.metric.rlmca import (
     neighbour_classes,
     pair_weighted_gradient,
     target_neighbours,
+    warn_if_constant,
 )
 
 
@@ -73,7 +74,7 @@ def project_psd(M: np.ndarray, diagonal: bool) -> np.ndarray:
     return (vectors * np.maximum(values, 0.0)) @ vectors.T
 
 
-class LMNN(LinearTransformMixin, TransformerMixin, BaseEstimator):
+class LMNN(LinearTransformMixin, BaseEstimator):
     """Large Margin Nearest Neighbour (thesis eq. 6, Algorithm 1), full or diagonal.
 
     Parameters
@@ -122,7 +123,8 @@ class LMNN(LinearTransformMixin, TransformerMixin, BaseEstimator):
         X, y = validate_data(self, X, y, ensure_min_samples=2, dtype=np.float64)
         n, dim = X.shape
         method = "Diag-LMNN" if self.diagonal else "LMNN"
-        classes, y_idx, counts = neighbour_classes(y, self.k, method)
+        classes, y_idx, counts = neighbour_classes(y, self.k, method, X)
+        warn_if_constant(X, method, "M is the identity")
         targets = target_neighbours(X, y_idx, self.k)
         impostors = y_idx[:, None] != y_idx[None, :]
         weights = (n / counts[y_idx]) if self.balanced else np.ones(n)

@@ -41,7 +41,7 @@ from numbers import Integral, Real
 
 import numpy as np
 from scipy.optimize import minimize
-from sklearn.base import BaseEstimator, TransformerMixin, _fit_context
+from sklearn.base import BaseEstimator, ClassNamePrefixFeaturesOutMixin, TransformerMixin, _fit_context
 from sklearn.decomposition import PCA
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.neighbors import KNeighborsClassifier
@@ -243,19 +243,29 @@ def too_small(label, count: int, k: int) -> ValueError:
     return ValueError(f"class {label!r} has {count} members; k={k} target neighbours need at least {k + 1}")
 
 
-def neighbour_classes(y: np.ndarray, k: int, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def neighbour_classes(y: np.ndarray, k: int, method: str, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(classes, index of each label, class sizes); ValueError unless every class has k + 1 members.
 
     Each point needs k same-class target neighbours besides itself, and at least two classes
-    are needed for impostors.
+    are needed for impostors. The errors name the data's shape (scikit-learn's estimator checks
+    expect a one-feature X to be named as such when a fit refuses it).
     """
+    shape = f"X has {X.shape[0]} samples of {X.shape[1]} feature(s)"
     classes, y_idx, counts = np.unique(y, return_inverse=True, return_counts=True)
     if len(classes) < 2:
-        raise ValueError(f"{method} needs at least two classes; y has only {classes.tolist()}")
+        raise ValueError(f"{method} needs at least two classes; y has only {classes.tolist()} ({shape})")
     small = [(cls, int(cnt)) for cls, cnt in zip(classes, counts, strict=True) if cnt < k + 1]
     if small:
-        raise too_small(*small[0], k)
+        raise ValueError(f"{too_small(*small[0], k)} ({shape})")
     return classes, y_idx, counts
+
+
+def warn_if_constant(X: np.ndarray, method: str, outcome: str) -> None:
+    """A UserWarning when every column of X is constant: no metric can separate anything, ``outcome`` says what
+    the fit returns instead."""
+    if np.ptp(X, axis=0).max() == 0:
+        warnings.warn(f"{method}: every feature of X is constant, so the data carry no distances; {outcome}",
+                      UserWarning, stacklevel=3)  # fmt: skip
 
 
 def nonzero_columns(components: np.ndarray, zero_tol: float) -> np.ndarray:
@@ -279,8 +289,21 @@ def _checked_targets(targets, y_idx: np.ndarray, k: int) -> np.ndarray:
     return targets
 
 
-class LinearTransformMixin:
-    """``transform``, ``column_magnitudes`` and ``nonzero_columns`` of a fitted linear map ``components_`` (d × D)."""
+class LinearTransformMixin(ClassNamePrefixFeaturesOutMixin, TransformerMixin):
+    """``transform``, ``column_magnitudes`` and ``nonzero_columns`` of a fitted linear map ``components_`` (d × D).
+
+    Supervised, as scikit-learn's NCA: y is required (``fit(X, None)`` says so); the output
+    features are named ``<class name>0`` … (``get_feature_names_out``, ``set_output``).
+    """
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.required = True
+        return tags
+
+    @property
+    def _n_features_out(self) -> int:
+        return self.components_.shape[0]
 
     def transform(self, X):
         """Project (N, D) data to (N, d): ``X Lᵀ``."""
@@ -299,7 +322,7 @@ class LinearTransformMixin:
         return nonzero_columns(self.components_, self.zero_tol)
 
 
-class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
+class RLMCA(LinearTransformMixin, BaseEstimator):
     """Regularised, balanced Large Margin Component Analysis (thesis eq. 42).
 
     Parameters
@@ -388,8 +411,9 @@ class RLMCA(LinearTransformMixin, TransformerMixin, BaseEstimator):
         n, dim = X.shape
         d = dim if self.n_components is None else self.n_components
         if d > dim:
-            raise ValueError(f"n_components ({d}) cannot be greater than the number of features ({dim})")
-        classes, y_idx, counts = neighbour_classes(y, self.k, "RLMCA")
+            raise ValueError(f"n_components ({d}) cannot be greater than X's {dim} feature(s)")
+        classes, y_idx, counts = neighbour_classes(y, self.k, "RLMCA", X)
+        warn_if_constant(X, "RLMCA", "the transform is its initial value")
         rng = check_random_state(self.random_state)
         targets = (
             target_neighbours(X, y_idx, self.k, groups) if targets is None else _checked_targets(targets, y_idx, self.k)

@@ -102,6 +102,8 @@ def mutual_proximity(divergence: dict[tuple[str, str], float], gaussian: bool = 
         rows.setdefault(a, []).append(value)
     row = {a: np.array(v) for a, v in rows.items()}
     pairs = list(divergence)
+    if not pairs:
+        return {}
     ab = np.array([divergence[p] for p in pairs])
     ba = np.array([divergence[(b, a)] for a, b in pairs])
     if gaussian:  # the normal's survival function, scipy.stats.norm.sf's arithmetic on whole arrays

@@ -1,0 +1,135 @@
+"""The protocols' building blocks against the library each replaces, on the pipeline's own data.
+
+Each pair is timed 5 times in turn after a warm-up, threads pinned (timing.py), and its outputs
+compared on the same input:
+
+* the compiled margin objective (value and gradient of eq. 42's data terms, the impostors found on
+  a grid) against the N × N NumPy reference it is tested with, at the random start and at the
+  converged projection of a Pouring cross-validation fold of the grasp features (``data/features/
+  grasps.parquet``, N = 1,030, d = 3; run ``make repro`` first);
+* the SVM baseline (finite Newton) against scikit-learn's ``LinearSVC`` (liblinear, primal and dual)
+  on the same fold with all 407 columns: time and objective value;
+* the kNN vote against ``KNeighborsClassifier(3)``, fit and predict, on an affordance-sized fold
+  (185 training and 79 test rows of the 3-dim RLMCA projection, the size the protocol queries most);
+* Mean Shift (every seed at once) against scikit-learn's ``MeanShift(bin_seeding=True)`` on the
+  labelled 30 % of Wine, standardised, bandwidth at the 0.2 quantile.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from sklearn.cluster import MeanShift, estimate_bandwidth
+from sklearn.datasets import load_wine
+from sklearn.model_selection import train_test_split
+from sklearn.neighbors import KNeighborsClassifier
+from sklearn.preprocessing import StandardScaler
+from sklearn.svm import LinearSVC
+
+from holigrasp.evaluation.knn import KNearestClassifier
+from holigrasp.evaluation.linear_svm import SquaredHingeSVC, squared_hinge_objective
+from holigrasp.evaluation.mean_shift import mean_shift
+from holigrasp.features.stack import read_feature_groups
+from holigrasp.grasping.tasks import task_problem
+from holigrasp.metric.kernels import margin_loss_grad
+from holigrasp.metric.rlmca import (
+    RLMCA,
+    margin_pair_weights,
+    squared_distances,
+    target_neighbours,
+)
+
+from timing import conditions, interleaved, ratio, spread
+
+ROOT = Path(__file__).resolve().parents[1]
+GRASPS = ROOT / "data" / "features" / "grasps.parquet"
+DEMOS = ROOT / "data" / "raw" / "demos.parquet"
+
+
+def _fold():
+    """A Pouring cross-validation fold's standardised training rows (1,030 of the grasps) and labels."""
+    if not GRASPS.exists():
+        raise SystemExit(f"{GRASPS} is missing: run `make repro` before `make bench`")
+    features = pd.read_parquet(GRASPS)
+    columns = [c for cols in read_feature_groups(GRASPS).values() for c in cols]
+    X, y, objects, _, _ = task_problem(features, pd.read_parquet(DEMOS).set_index("grasp_id"), "Pouring", columns)
+    rows = np.sort(np.random.default_rng(0).permutation(len(y))[:1030])
+    return StandardScaler().fit_transform(X[rows]), y[rows], objects[rows]
+
+
+def _reference(Z, targets, y, weights, c):
+    value, A = margin_pair_weights(squared_distances(Z), targets, y[:, None] != y[None, :], weights, 1.0, c,
+                                   "smooth_hinge")  # fmt: skip
+    degree = A.sum(1) + A.sum(0)
+    return value, 2.0 * (degree[:, None] * Z - A @ Z - A.T @ Z)
+
+
+def _svm_objective(model, X, y, C=1.0):
+    X1, signs = np.hstack([X, np.ones((len(X), 1))]), np.where(y == model.classes_[1], 1.0, -1.0)
+    return squared_hinge_objective(np.r_[model.coef_[0], model.intercept_], X1, signs, C)[0]
+
+
+def run() -> dict:
+    X, y, objects = _fold()
+    targets = target_neighbours(X, y, 3, objects)
+    weights = len(y) / np.bincount(y)[y]
+    rng = np.random.default_rng(0)
+    start = rng.standard_normal((3, X.shape[1])) / np.sqrt(X.shape[1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        converged = RLMCA(3, c=2.0, lam=3000.0, init=start, max_iter=200, tol=1e-4).fit(X, y, targets=targets)
+    rows = []
+    for name, L in (("random start", start), ("converged", converged.components_)):
+        Z = X @ L.T
+        contenders = {"ours": lambda Z=Z: margin_loss_grad(Z, targets, y, weights, 1.0, 2.0, "smooth_hinge"),
+                      "ref": lambda Z=Z: _reference(Z, targets, y, weights, 2.0)}  # fmt: skip
+        times = interleaved(contenders, repeats=5)
+        (v, g), (rv, rg) = contenders["ours"](), contenders["ref"]()
+        agree = (
+            f"value rel. {abs(v - rv) / abs(rv):.1e}, gradient max rel. {np.abs(g - rg).max() / np.abs(rg).max():.1e}"
+        )
+        rows.append([f"margin objective, {name}", spread(times["ours"], 1e3), "NumPy N × N reference",
+                     spread(times["ref"], 1e3), ratio(times["ref"], times["ours"]), agree])  # fmt: skip
+
+    svms = {"ours": lambda: SquaredHingeSVC().fit(X, y),
+            "primal": lambda: LinearSVC(dual=False, tol=1e-6, max_iter=10000).fit(X, y),
+            "dual": lambda: LinearSVC(dual=True, tol=1e-6, max_iter=10000).fit(X, y)}  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        times = interleaved(svms, repeats=5)
+        fitted = {name: fn() for name, fn in svms.items()}
+    objective = {name: _svm_objective(m, X, y) for name, m in fitted.items()}
+    for peer in ("primal", "dual"):
+        rows.append(["linear SVM (Newton), 1,030 × 407", spread(times["ours"], 1e3),
+                     f"LinearSVC, liblinear {peer}, tol 1e-6", spread(times[peer], 1e3), ratio(times[peer], times["ours"]),
+                     f"objective ours {objective['ours']:.6g}, peer {objective[peer]:.6g}"])  # fmt: skip
+
+    P = X[:264] @ converged.components_.T  # an affordance-sized problem in the projection the kNN votes in
+    Pa, Pb, ya, _ = train_test_split(P, y[:264], test_size=0.3, stratify=y[:264], random_state=0)
+    knns = {"ours": lambda: KNearestClassifier(3).fit(Pa, ya).predict(Pb),
+            "peer": lambda: KNeighborsClassifier(3).fit(Pa, ya).predict(Pb)}  # fmt: skip
+    times = interleaved(knns, repeats=5)
+    same = int((knns["ours"]() == knns["peer"]()).sum())
+    rows.append(["kNN vote, fit + predict, 185 → 79 rows", spread(times["ours"], 1e3), "KNeighborsClassifier(3)",
+                 spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), f"{same} of {len(Pb)} labels equal"])  # fmt: skip
+
+    W, w = load_wine(return_X_y=True)
+    W = StandardScaler().fit_transform(train_test_split(W, w, train_size=0.3, stratify=w, random_state=0)[0])
+    bandwidth = float(estimate_bandwidth(W, quantile=0.2))
+    shifts = {"ours": lambda: mean_shift(W, bandwidth),
+              "peer": lambda: MeanShift(bandwidth=bandwidth, bin_seeding=True).fit(W)}  # fmt: skip
+    times = interleaved(shifts, repeats=5)
+    centres, labels = shifts["ours"]()
+    peer = shifts["peer"]()
+    agree = f"{len(centres)} centres, labels {'equal' if np.array_equal(labels, peer.labels_) else 'DIFFER'}"
+    rows.append(["Mean Shift, Wine 30 %", spread(times["ours"], 1e3), "MeanShift(bin_seeding=True)",
+                 spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), agree])  # fmt: skip
+    return {
+        "title": "Protocol building blocks against the libraries they replace",
+        "columns": ["ours", "ms, median (min–max) of 5", "peer", "peer ms", "peer / ours, run by run", "same answer"],
+        "rows": rows,
+        "notes": f"A ratio whose range holds 1 is a tie. {conditions()}.",
+    }
