@@ -8,8 +8,8 @@ echoes every line at once), and a stage's wall time is between its start and its
 fails (an ``ERROR`` line) and stages DVC skips keep their last measured time. Beside each time goes
 the share of the machine's CPU time the hypervisor gave to other guests while the stage ran ("steal",
 from ``/proc/stat``): on a shared virtual machine a stage's minutes grow with it, so a slower stage
-with a high steal share is the host's doing, not the code's. The record (JSON: stage → minutes, steal
-share and when measured) is machine-local, ``.dvc/tmp/stage_times.json``; ``make bench`` turns it into
+with a high steal share is the host's doing, not the code's. The record (JSON: stage → minutes, CPU
+minutes, steal share and when measured) is machine-local, ``.dvc/tmp/stage_times.json``; ``make bench`` turns it into
 a table of BENCHMARKS.md, so a slower stage shows up as a number in that file's diff.
 """
 
