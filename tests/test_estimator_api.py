@@ -17,6 +17,7 @@ from holigrasp.metric.rlmca import RLMCA
 
 @parametrize_with_checks([RLMCA(n_components=2, max_iter=30), LMNN(max_iter=30)])
 def test_scikit_learn_estimator_checks(estimator, check):
+    """Each of scikit-learn's checks raises (an AssertionError or the estimator's own error) when it fails."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         check(estimator)
@@ -40,14 +41,21 @@ def test_pandas_output_names_the_projected_features(estimator, names):
     np.testing.assert_allclose(out.to_numpy(), X @ estimator.components_.T)
 
 
-@pytest.mark.parametrize(("estimator", "outcome"), [(RLMCA(n_components=2), "the transform is its initial value"),
+START = np.random.default_rng(0).normal(size=(2, 3))
+
+
+@pytest.mark.parametrize(("estimator", "outcome"), [(RLMCA(n_components=2, init=START), "the transform is its initial value"),
                                                     (LMNN(), "M is the identity")])  # fmt: skip
-def test_constant_data_is_named(estimator, outcome):
+def test_constant_data_is_named_and_the_fit_returns_what_the_warning_says(estimator, outcome):
     y = np.arange(40) % 2
     with pytest.warns(
         UserWarning, match=re.escape(f"every feature of X is constant, so the data carry no distances; {outcome}")
     ):
         estimator.fit(np.ones((40, 3)), y)
+    if isinstance(estimator, RLMCA):
+        np.testing.assert_array_equal(estimator.components_, START)
+    else:
+        np.testing.assert_array_equal(estimator.metric_, np.eye(3))
 
 
 def test_one_feature_and_too_small_classes_are_named():
