@@ -32,12 +32,16 @@ from jax.scipy.linalg import solve_triangular
 JITTER = 1e-6  # added to K_MM's diagonal (GPy's VarDTC adds 1e-8; with jitter=1e-8 the bounds agree exactly)
 
 
-def rbf(A, B, log_variance, log_lengthscales):
-    """ARD RBF kernel matrix between the rows of A (n × q) and B (m × q)."""
-    a = A / anp.exp(log_lengthscales)
-    b = B / anp.exp(log_lengthscales)
-    sq = anp.sum(a**2, 1)[:, None] + anp.sum(b**2, 1)[None, :] - 2.0 * anp.dot(a, b.T)
-    return anp.exp(log_variance) * anp.exp(-0.5 * anp.maximum(sq, 0.0))
+def rbf(A, B, log_variance, log_lengthscales, xp=anp):
+    """ARD RBF kernel matrix between the rows of A (n × q) and B (m × q).
+
+    ``xp`` is the array module: ``jax.numpy`` inside the objective, ``numpy`` for a fitted model's
+    kernel (an eager JAX call would compile every operation anew for each new shape).
+    """
+    a = A / xp.exp(log_lengthscales)
+    b = B / xp.exp(log_lengthscales)
+    sq = xp.sum(a**2, 1)[:, None] + xp.sum(b**2, 1)[None, :] - 2.0 * xp.dot(a, b.T)
+    return xp.exp(log_variance) * xp.exp(-0.5 * xp.maximum(sq, 0.0))
 
 
 def titsias_bound(Y, X, Z, log_variance, log_lengthscales, log_noise, jitter=JITTER):

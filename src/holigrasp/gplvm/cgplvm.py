@@ -65,8 +65,8 @@ class _Layout:
 
     def unpack(self, theta):
         n, m, q = self.n, self.m, self.q
-        X = anp.reshape(theta[: n * q], (n, q))
-        Z = anp.reshape(theta[n * q : n * q + m * q], (m, q))
+        X = theta[: n * q].reshape(n, q)  # a method, so NumPy stays NumPy and a traced array stays traced
+        Z = theta[n * q : n * q + m * q].reshape(m, q)
         rest = theta[n * q + m * q :]
         return X, Z, rest[0], rest[1 : 1 + q], rest[1 + q]
 
@@ -86,6 +86,12 @@ def _compiled_objective(n: int, m: int, q: int):
         return -(bound + clustering_log_prior(Z, log_var, log_ell, beta))
 
     return jax.jit(jax.value_and_grad(negative))
+
+
+@jax.jit
+def _bound_and_prior(Y, X, Z, log_var, log_ell, log_noise, jitter, beta):
+    """(F of eq. 30, log p(Z) of eq. 38) at the fitted parameters, compiled once per shape."""
+    return titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter), clustering_log_prior(Z, log_var, log_ell, beta)
 
 
 @lru_cache(maxsize=64)
@@ -246,8 +252,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
             np.exp(log_ell),
             float(np.exp(log_noise)),
         )
-        self.bound_ = float(titsias_bound(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter)))
-        self.log_prior_ = float(clustering_log_prior(Z, log_var, log_ell, float(self.beta)))
+        bound, log_prior = _bound_and_prior(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter), float(self.beta))
+        self.bound_, self.log_prior_ = float(bound), float(log_prior)
         self.objective_ = self.bound_ + self.log_prior_
         self.n_iter_ = int(best.nit)
         self._train = Yc
@@ -263,7 +269,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         return self
 
     def _kernel(self, A, B) -> np.ndarray:
-        return np.asarray(rbf(A, B, np.log(self.variance_), np.log(self.lengthscales_)))
+        return rbf(A, B, np.log(self.variance_), np.log(self.lengthscales_), xp=np)
 
     def transform(self, Y):
         """(N, q) latent positions of new data under the trained model (module docstring)."""
