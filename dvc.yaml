@@ -504,6 +504,8 @@ stages:
       - src/holigrasp/io/tables.py
       - src/holigrasp/io/distortion.py
       - src/holigrasp/io/recordings.py
+      - src/holigrasp/evaluation/__init__.py
+      - src/holigrasp/evaluation/ami.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -782,6 +784,7 @@ stages:
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/evaluation/ami.py
       - src/holigrasp/parallel.py
       - src/holigrasp/schema/__init__.py
       - src/holigrasp/schema/base.py

@@ -101,7 +101,7 @@ affordances:
   k: 3                      # target neighbours and kNN neighbours (thesis: 3)
   n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
   c_grid: [1.0]        # impostor weight c, cross-validated
-  lam_grid: [300.0, 3000.0] # column penalty lambda, cross-validated (the data terms sum over ~N*k pairs)
+  lam_per_pair_grid: [0.3, 3.0]  # column penalty lambda per weighted target pair: lambda = value * k * sum_i w_i
   max_iter: 40             # final fit
   max_iter_cv: 15           # cross-validation fits (cheaper, as the thesis's hinge-loss approximation)
   tol: 1.0e-4               # relative objective change that stops the proximal gradient
@@ -157,7 +157,7 @@ tasks:
   k: 3                      # target neighbours and kNN neighbours (thesis: 3)
   n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
   c_grid: [1.0]             # impostor weight c, cross-validated
-  lam_grid: [1000.0, 10000.0]  # column penalty lambda, cross-validated (the data terms sum over ~N*k pairs)
+  lam_per_pair_grid: [0.3, 3.0]  # column penalty lambda per weighted target pair: lambda = value * k * sum_i w_i
   max_iter: 40              # final fit
   max_iter_cv: 15           # cross-validation fits
   tol: 1.0e-4               # relative objective change that stops the proximal gradient

@@ -111,7 +111,7 @@ affordances:
   k: 3                      # target neighbours and kNN neighbours (thesis: 3)
   n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
   c_grid: [0.5, 2.0]        # impostor weight c, cross-validated
-  lam_grid: [300.0, 3000.0] # column penalty lambda, cross-validated (the data terms sum over ~N*k pairs)
+  lam_per_pair_grid: [0.3, 3.0]  # column penalty lambda per weighted target pair, cross-validated: lambda = value * k * sum_i w_i (a fold's fit and the final fit alike)
   max_iter: 200             # final fit
   max_iter_cv: 40           # cross-validation fits (cheaper, as the thesis's hinge-loss approximation)
   tol: 1.0e-4               # relative objective change that stops the proximal gradient
@@ -168,7 +168,7 @@ tasks:
   k: 3                      # target neighbours and kNN neighbours (thesis: 3)
   n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
   c_grid: [0.5, 2.0]        # impostor weight c, cross-validated
-  lam_grid: [3000.0, 30000.0]  # column penalty lambda, cross-validated (the data terms sum over ~N*k pairs, N ~ 1,200)
+  lam_per_pair_grid: [0.5, 5.0]  # column penalty lambda per weighted target pair, cross-validated: lambda = value * k * sum_i w_i
   max_iter: 200             # final fit
   max_iter_cv: 20           # cross-validation fits (SpaRSA: about one evaluation per iteration)
   tol: 1.0e-4               # relative objective change that stops the proximal gradient

@@ -24,7 +24,7 @@ from sklearn.neighbors import KNeighborsClassifier, NeighborhoodComponentsAnalys
 from sklearn.preprocessing import StandardScaler
 
 from holigrasp.affordances import AFFORDANCES
-from holigrasp.evaluation.protocol import ProtocolSettings, evaluate_baseline, evaluate_rlmca, splits
+from holigrasp.evaluation.protocol import evaluate_baseline, evaluate_rlmca, settings_from, splits
 from holigrasp.features.stack import read_feature_groups
 from holigrasp.metric import RLMCA
 from holigrasp.metric.compat import import_metric_learn
@@ -76,8 +76,7 @@ def run() -> dict:
         rows.append([name, spread(times[name]), ratio(times[name], ours) if times[name] is not ours else "",
                      float(f1_score(yb, pred)), float((pred == yb).mean())])  # fmt: skip
 
-    settings = ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_grid), params.cv_folds,
-                                params.max_iter, params.max_iter_cv, params.tol, tuple(params.pca_grid), params.svm_c)  # fmt: skip
+    settings = settings_from(params)
     t0 = time.perf_counter()
     for train, test in splits(y, groups, "random", params.splits, params.test_size, seed=0):
         evaluate_rlmca(X, y, train, test, groups, settings, False, seed=0)

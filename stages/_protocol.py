@@ -14,7 +14,17 @@ from _common import StageError
 from holigrasp.evaluation.protocol import SplitJob, evaluate_split
 from holigrasp.parallel import parallel_map
 
-OPTIONAL = ("nonzero_share", "c", "lam", "pca_dim", "cv_f1")  # result columns only some methods fill
+OPTIONAL = (
+    "nonzero_share",
+    "c",
+    "lam_per_pair",
+    "pca_dim",
+    "cv_f1",
+    "cv_fits",
+    "cv_unconverged",
+    "n_iter",
+    "converged",
+)  # result columns only some methods fill
 
 
 def guarded_split(job: SplitJob, kind: str) -> tuple[list[dict], np.ndarray]:

@@ -5,7 +5,7 @@ demonstrations, lift-tested here — on the training objects are described by th
 boxes hold, in the gripper frame; their similarity matrix (eq. 45 over the l poses of eq. 46)
 is clustered by both routes for each cluster count (:mod:`holigrasp.grasping.prototypes`).
 Each clustering is scored against the local shape of the grasped part (the catalogue part's
-primitive, :func:`holigrasp.grasping.objects.shape_class`) by AMI. Then every method's prototypes
+primitive, :func:`holigrasp.grasping.objects.shape_class`) by the AMI of eq. 61. Then every method's prototypes
 are fitted to the held-out objects by the pose search of eq. 46 over synthesized candidate
 frames, and the best-fitting prototype's grasp is executed, beside a random candidate and the
 antipodal choice of the ``grasp_planning`` stage's baselines.
@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pyarrow as pa
-from sklearn.metrics import adjusted_mutual_info_score
 
 from _common import StageError, run_stage, stage_params, write_json
+from holigrasp.evaluation.ami import ami
 from holigrasp.grasping.baselines import antipodal_scores
 from holigrasp.grasping.demos import BOX, grasps_of
 from holigrasp.grasping.execution import CapturedObject, lift_settings
@@ -203,7 +203,7 @@ def main() -> None:
     truth = np.array(shapes)
     cgplvm = CgplvmSettings(pp.cgplvm.dims, pp.cgplvm.inducing_per_cluster, pp.cgplvm.beta, pp.cgplvm.n_restarts,
                             pp.cgplvm.max_iter)  # fmt: skip
-    prototype_rows, latent_rows, sets, ami = [], [], {}, {}
+    prototype_rows, latent_rows, sets, amis = [], [], {}, {}
     for k in pp.clusters:
         for method in METHODS:
             seed = int(rng_for(pp.seed, "prototypes", method, str(k)).integers(2**31))
@@ -211,7 +211,7 @@ def main() -> None:
                 labels, space, chosen = detry_route(K, k, pp.kpca_components, seed)
             else:
                 labels, space, chosen = cgplvm_route(K, k, cgplvm, seed)
-            ami.setdefault(method, {})[str(k)] = round(float(adjusted_mutual_info_score(truth, labels)), 6)
+            amis.setdefault(method, {})[str(k)] = round(ami(truth, labels), 6)
             boxes = pool[list(BOX)].to_numpy()[chosen]
             sets[(method, k)] = ([clouds[i] for i in chosen], boxes)
             for p, i in enumerate(chosen):
@@ -234,7 +234,7 @@ def main() -> None:
                for (p, k), f in frame.groupby(["planner", "clusters"])}  # fmt: skip
     metrics = {
         "grasps": len(pool), "sources": pool.source.value_counts().to_dict(), "demo_lift_outcomes": demo_outcomes,
-        "shapes": pd.Series(shapes).value_counts().to_dict(), "ami": ami, "held_out_objects": len(jobs),
+        "shapes": pd.Series(shapes).value_counts().to_dict(), "ami": amis, "held_out_objects": len(jobs),
         "held_out_lift_success": success,
         "timing": {"similarity_matrix_s": round(similarity_seconds, 1),
                    "ms_per_fitted_object": round(1000 * float(frame[frame.prototype >= 0].seconds.median()), 1)
@@ -246,7 +246,7 @@ def main() -> None:
     write_table(args.latent, latent_rows, LATENT, {"detry": "first two kernel-PCA components", "cgplvm": "latent"})
     write_table(args.fitted, fitted, FITTED)
     write_json(args.metrics, metrics)
-    log.info("%d grasps; AMI %s; held-out lift success %s", len(pool), ami, success)
+    log.info("%d grasps; AMI (eq. 61) %s; held-out lift success %s", len(pool), amis, success)
 
 
 if __name__ == "__main__":

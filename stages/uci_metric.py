@@ -60,6 +60,9 @@ def summary(results: pd.DataFrame) -> tuple[dict, dict]:
                 "std": round(float(part.accuracy.std(ddof=0)), 6),
                 "dimension": round(float(part.dimension.mean()), 4),
                 "zero_columns": round(float(part.zero_columns.mean()), 4),
+                "unconverged": int((~part.converged.astype(bool)).sum()),  # final fits, of one per split
+                "cv_unconverged": int(part.cv_unconverged.sum()),  # of cv_fits, stopped at max_iter_cv
+                "cv_fits": int(part.cv_fits.sum()),
             }
             for method in METHODS
             for part in [frame[frame.method == method]]
@@ -69,7 +72,11 @@ def summary(results: pd.DataFrame) -> tuple[dict, dict]:
     balancing = results[results.check == "balancing"]
     balance = {
         dataset: {
-            variant: {"f1": round(float(part.f1.mean()), 6), "accuracy": round(float(part.accuracy.mean()), 6)}
+            variant: {
+                "f1": round(float(part.f1.mean()), 6),
+                "accuracy": round(float(part.accuracy.mean()), 6),
+                "unconverged": int((~part.converged.astype(bool)).sum()),
+            }
             for variant in BALANCING
             for part in [frame[frame.method == variant]]
         }

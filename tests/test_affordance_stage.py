@@ -72,7 +72,7 @@ def test_results_cover_every_affordance_mode_split_and_method(evaluated):
     assert set(results.method) == {"knn", "rlmca", "svm"} and set(results["mode"]) == {"random", "instance"}
     rlmca = results[results.method == "rlmca"]
     assert rlmca.f1.mean() > 0.8  # each labelling is a threshold on one column
-    assert rlmca.nonzero_share.between(0, 1).all() and rlmca.lam.notna().all()
+    assert rlmca.nonzero_share.between(0, 1).all() and rlmca.lam_per_pair.notna().all()
 
 
 def test_metrics_names_later_checks_rely_on(evaluated):
@@ -82,6 +82,11 @@ def test_metrics_names_later_checks_rely_on(evaluated):
         assert 0 <= metrics[method]["f1"] <= 1 and 0 <= metrics[method]["accuracy"] <= 1
     assert 0 < metrics["rlmca"]["nonzero_share"] <= 1
     assert set(metrics["by_mode"]) == {"random", "instance"}
+    results = pd.read_parquet(out / "results.parquet")
+    for mode, part in results[results.method == "rlmca"].groupby("mode"):  # convergence counted, not silenced
+        counted = metrics["by_mode"][mode]["rlmca"]
+        assert counted["cv_fits"] == part.cv_fits.sum() > 0 and counted["unconverged_cv"] == part.cv_unconverged.sum()
+        assert counted["unconverged_final"] == (part.converged == False).sum()  # noqa: E712  (a nullable column)
 
 
 def test_every_split_keeps_its_transform(evaluated):

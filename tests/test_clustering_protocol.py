@@ -83,3 +83,39 @@ def test_thesis_tables_have_every_cell():
         for latent in LATENT:
             assert set(table[latent]) == {"iris", "wine", "vowel", "balance"}
             assert all(set(row) == set(METHODS) for row in table[latent].values()), experiment
+
+
+def test_labelled_selection_picks_the_best_cross_validated_setting_of_a_real_grid():
+    """Birch over two thresholds x PCA (none, 2): the chosen setting is the argmax of the mean fold AMI (eq. 61)
+    recomputed here with scikit-learn's own pipeline; the scores clear a floor on Iris."""
+    from sklearn.cluster import Birch
+    from sklearn.decomposition import PCA
+    from sklearn.model_selection import StratifiedKFold
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    settings = ClusteringSettings(cv_folds=3, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
+                                  inducing_per_cluster=(2,), beta_grid=(1.0, 10.0), ap_damping=(0.9,),
+                                  birch_threshold=(0.1, 1.5), meanshift_quantile=(0.2,), n_restarts=1, max_iter=60)  # fmt: skip
+    Y, y = load("iris")
+    order = np.random.default_rng(4).permutation(len(y))
+    train, test = np.sort(order[:60]), np.sort(order[60:])
+    rows = {(r["latent"], r["method"]): r for r in evaluate_split("labelled_30_70", Y, y, train, test, settings, 0)}
+    candidates = grid("birch", "d_ge2", 3, 4, settings)
+    assert len(candidates) == 4
+    Yt, yt = Y[train], y[train]
+    folds = list(StratifiedKFold(3, shuffle=True, random_state=0).split(Yt, yt))
+    means = []
+    for s in candidates:
+        scores = []
+        for a, b in folds:
+            steps = [StandardScaler()] + ([PCA(s["pca"], random_state=0)] if s["pca"] else [])
+            model = make_pipeline(*steps, Birch(threshold=s["threshold"], n_clusters=3)).fit(Yt[a])
+            guess = np.r_[model[-1].labels_, model.predict(Yt[b])]
+            scores.append(adjusted_mutual_info_score(np.r_[yt[a], yt[b]], guess, average_method="max"))
+        means.append(np.mean(scores))
+    assert len(set(np.round(means, 9))) > 1  # the grid's settings really differ on this split
+    assert json.loads(rows[("d_ge2", "birch")]["setting"]) == candidates[int(np.argmax(means))]
+    for method in ("birch", "gmm", "mbkm", "cgplvm"):
+        assert rows[("d2", method)]["ami"] > 0.5, method
+    assert json.loads(rows[("d2", "cgplvm")]["setting"])["beta"] in (1.0, 10.0)

@@ -18,10 +18,11 @@ from holigrasp.evaluation.protocol import (
     f1_positive,
     fold_targets,
     splits,
+    start_seed,
 )
 
 pytestmark = pytest.mark.unit
-SETTINGS = ProtocolSettings(k=3, n_components=2, c_grid=(1.0,), lam_grid=(0.0, 300.0), cv_folds=3, max_iter=60,
+SETTINGS = ProtocolSettings(k=3, n_components=2, c_grid=(1.0,), lam_per_pair_grid=(0.0, 1.0), cv_folds=3, max_iter=60,
                             max_iter_cv=20, tol=1e-4, pca_grid=(0, 2), svm_c=1.0)  # fmt: skip
 
 
@@ -76,15 +77,18 @@ def test_rlmca_protocol_learns_the_informative_feature(grouped):
     train, test = splits(y, groups, "instance" if grouped else "random", 1, 0.3, seed=3)[0]
     result = evaluate_rlmca(X, y, train, test, groups, SETTINGS, grouped, seed=0)
     assert result["f1"] > 0.9 and result["accuracy"] > 0.9
-    assert result["lam"] in SETTINGS.lam_grid and result["components"].shape == (2, X.shape[1])
+    assert result["lam_per_pair"] in SETTINGS.lam_per_pair_grid and result["components"].shape == (2, X.shape[1])
+    assert result["cv_fits"] == SETTINGS.cv_folds * len(SETTINGS.lam_per_pair_grid)
+    assert 0 <= result["cv_unconverged"] <= result["cv_fits"] and isinstance(result["converged"], bool)
     magnitudes = np.linalg.norm(result["components"], axis=0)
     assert magnitudes.argmax() == 0
 
 
 def test_final_fit_starts_from_the_best_scoring_cross_validation_transform(monkeypatch):
-    """§3.d.1: every CV fit starts at random; the final fit starts from the one fold model that scored best.
+    """§3.d.1: every CV fit starts from its own random L; the final fit starts from the one fold model that scored best.
 
-    Each CV model is rescored here from its own transform (a 3-NN on its fold's standardised rows)."""
+    Each CV model is rescored here from its own transform (a 3-NN on its fold's standardised rows). The
+    random starts are read back from the fitted estimators' seeds: no two CV fits share one."""
     from sklearn.neighbors import KNeighborsClassifier
 
     from holigrasp.metric.rlmca import RLMCA
@@ -95,7 +99,7 @@ def test_final_fit_starts_from_the_best_scoring_cross_validation_transform(monke
     def spy(self, X, y, **kwargs):
         init = self.init if isinstance(self.init, str) else self.init.copy()
         out = original(self, X, y, **kwargs)
-        fits.append((init, X, y, self.components_.copy()))
+        fits.append((init, X, y, self.components_.copy(), self.random_state, self.lam, len(y)))
         return out
 
     monkeypatch.setattr(RLMCA, "fit", spy)
@@ -103,16 +107,20 @@ def test_final_fit_starts_from_the_best_scoring_cross_validation_transform(monke
     train, test = splits(y, groups, "random", 1, 0.3, seed=5)[0]
     evaluate_rlmca(X, y, train, test, groups, SETTINGS, False, seed=0)
     *cv, final = fits
-    assert all(init == "random" for init, *_ in cv) and len(cv) == SETTINGS.cv_folds * len(SETTINGS.lam_grid)
+    assert all(init == "random" for init, *_ in cv) and len(cv) == SETTINGS.cv_folds * len(SETTINGS.lam_per_pair_grid)
+    assert len({fit[4] for fit in cv}) == len(cv)  # a random start per setting and fold
+    # lambda per weighted target pair: k * N * 2 classes on each fit's own training rows, fold and final alike
+    for *_, lam, n in [*cv, final]:
+        assert lam in {p * SETTINGS.k * n * 2 for p in SETTINGS.lam_per_pair_grid}
     prepared = StandardisedFolds(X[train], _folds(y[train], groups[train], SETTINGS.cv_folds, 0, False))
     scores = []
-    for index, (_, _, _, L) in enumerate(cv):  # fold-major: the settings of fold 0, then of fold 1 ...
-        f = index // len(SETTINGS.lam_grid)
+    for index, (_, _, _, L, *_) in enumerate(cv):  # fold-major: the settings of fold 0, then of fold 1 ...
+        f = index // len(SETTINGS.lam_per_pair_grid)
         A, B = prepared.scaled(f)
         a, b = prepared.folds[f]
         guess = KNeighborsClassifier(3).fit(A @ L.T, y[train][a]).predict(B @ L.T)
         scores.append(f1_score(y[train][b], guess))
-    settings = len(SETTINGS.lam_grid)
+    settings = len(SETTINGS.lam_per_pair_grid)
     tied = [i for i, v in enumerate(scores) if v == max(scores)]
     best = min(tied, key=lambda i: (i % settings, i // settings))  # ties: the earlier setting, then the earlier fold
     np.testing.assert_array_equal(final[0], cv[best][3])
@@ -149,26 +157,27 @@ def test_sharing_the_standardised_folds_gives_what_each_whole_pipeline_fit_gives
     X, y, groups = grouped_problem(seed=4)
     train = np.arange(len(y))
     folds = list(StratifiedKFold(3, shuffle=True, random_state=0).split(X, y))
-    grid = [{"c": c, "lam": lam} for c in (0.5, 2.0) for lam in (0.0, 300.0)]
+    grid = [{"c": c, "lam_per_pair": lam} for c in (0.5, 2.0) for lam in (0.0, 1.0)]
 
-    def make(setting, _):
-        return _rlmca(SETTINGS, setting["c"], setting["lam"], "random", SETTINGS.max_iter_cv, 0)
+    def make(setting, labels, start):
+        return _rlmca(SETTINGS, setting["c"], setting["lam_per_pair"], labels, "random", SETTINGS.max_iter_cv, start)
 
     targets = fold_targets(y, SETTINGS.k)
-    chosen, score, init = cross_validate_transform(make, grid, X, y, folds, f1_positive, lambda _: True, targets)
+    cv = cross_validate_transform(make, grid, X, y, folds, f1_positive, lambda _: True, targets, seed=7)
+    chosen, score = cv.chosen, cv.score
     pooled = []
-    for setting in grid:
+    for s, setting in enumerate(grid):
         truth, pred = [], []
-        for a, b in folds:
-            model = make(setting, y[a]).fit(X[a], y[a])
+        for f, (a, b) in enumerate(folds):
+            model = make(setting, y[a], start_seed(7, s, f)).fit(X[a], y[a])
             truth.append(y[b])
             pred.append(model.predict(X[b]))
         pooled.append(f1_positive(np.concatenate(truth), np.concatenate(pred)))
     assert chosen == int(np.argmax(pooled)) and score == max(pooled)
     prepared = StandardisedFolds(X[train], folds)
     for f, (a, b) in enumerate(folds):
-        whole = make(grid[0], y[a]).fit(X[a], y[a])
+        whole = make(grid[0], y[a], 0).fit(X[a], y[a])
         A, B = prepared.scaled(f)
-        rest = make(grid[0], y[a])[1:].fit(A, y[a], rlmca__targets=targets(A, a))
+        rest = make(grid[0], y[a], 0)[1:].fit(A, y[a], rlmca__targets=targets(A, a))
         assert np.array_equal(whole[-2].components_, rest[-2].components_)
         assert np.array_equal(whole.predict(X[b]), rest.predict(B))

@@ -97,12 +97,20 @@ def test_stage_writes_the_metrics_later_checks_rely_on(stage_output):
     for methods in metric.values():
         assert set(methods) == set(METHODS)
         for figures in methods.values():
-            assert set(figures) == {"accuracy", "std", "dimension", "zero_columns"}
+            assert set(figures) == {"accuracy", "std", "dimension", "zero_columns", "unconverged", "cv_unconverged",
+                                    "cv_fits"}  # fmt: skip
             assert 0.8 < figures["accuracy"] <= 1.0
+            assert 0 <= figures["unconverged"] <= 2 and 0 <= figures["cv_unconverged"] <= figures["cv_fits"]
     balancing = json.loads((stage_output / "uci_balancing.json").read_text())
     assert set(balancing["iris"]) == {"balanced", "unbalanced"}
     results = pd.read_parquet(stage_output / "results.parquet")
     assert len(results) == 2 * 2 * (len(METHODS) + 2)  # datasets x splits x (methods + balancing variants)
+    tuned = results[results.method.isin(["lmca", "lmca_od", "rlmca"])]
+    assert (tuned.cv_fits > 0).all() and (results[results.method == "lmnn"].cv_fits == 0).all()
+    # the metrics count what the rows say
+    iris = results[(results.dataset == "iris") & (results.method == "rlmca")]
+    assert metric["iris"]["rlmca"]["cv_unconverged"] == iris.cv_unconverged.sum()
+    assert metric["iris"]["rlmca"]["unconverged"] == (~iris.converged).sum()
     # the metrics are the means of the per-split rows
     part = results[(results.dataset == "wine") & (results.method == "rlmca")]
     assert metric["wine"]["rlmca"]["accuracy"] == pytest.approx(part.accuracy.mean(), abs=1e-6)

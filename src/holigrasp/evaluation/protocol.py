@@ -12,9 +12,16 @@ For one binary labelling y of the captures:
   instance in the held-out mode) over the grid of c and λ for RLMCA, and over the PCA
   dimension (0 = none) for the kNN and linear-SVM baselines; F1 of the pooled out-of-fold
   predictions picks the parameters;
-* the initialisation protocol of §3.d.1: the cross-validation fits start from random
-  transforms, and the final fit on the whole training part starts from the single
-  cross-validation transform whose fold scored best (over all folds and parameters);
+* the initialisation protocol of §3.d.1: every cross-validation fit starts from its own random
+  transform (one draw per setting and fold, :func:`start_seed`), and the final fit on the whole
+  training part starts from the single cross-validation transform whose fold scored best (over
+  all folds and parameters), so the random starts compete;
+* λ per weighted target pair (:func:`pair_scale`): the data terms of eq. 42 sum over the
+  k Σ_i w_i weighted target pairs, so a fold's fit and the final fit on the whole training part
+  (1 / (1 − 1/folds) times more pairs) weigh the column penalty alike — the rule of the UCI
+  protocol as well;
+* every RLMCA fit's convergence is kept: the rows count the cross-validation fits and how many
+  stopped at ``max_iter_cv`` before the tolerance, and whether the final fit converged;
 * scores on the test part: F1 of the positive class and accuracy; a uniform random classifier
   (the thesis's "Random" column of Table 0.11) as a floor where asked for.
 
@@ -55,7 +62,7 @@ class ProtocolSettings:
     k: int
     n_components: int
     c_grid: tuple[float, ...]
-    lam_grid: tuple[float, ...]
+    lam_per_pair_grid: tuple[float, ...]
     cv_folds: int
     max_iter: int
     max_iter_cv: int
@@ -66,7 +73,7 @@ class ProtocolSettings:
 
 def settings_from(params) -> ProtocolSettings:
     """The protocol's hyper-parameters from a stage's params section (``affordances`` or ``tasks``)."""
-    return ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_grid),
+    return ProtocolSettings(params.k, params.n_components, tuple(params.c_grid), tuple(params.lam_per_pair_grid),
                             params.cv_folds, params.max_iter, params.max_iter_cv, params.tol, tuple(params.pca_grid),
                             params.svm_c)  # fmt: skip
 
@@ -125,9 +132,25 @@ def _scores(y_true, y_pred) -> dict[str, float]:
     return {"f1": f1_positive(y_true, y_pred), "accuracy": accuracy(y_true, y_pred)}
 
 
-def _rlmca(settings: ProtocolSettings, c: float, lam: float, init, max_iter: int, seed: int) -> Pipeline:
-    model = RLMCA(n_components=settings.n_components, k=settings.k, c=c, lam=lam, init=init, max_iter=max_iter,
-                  tol=settings.tol, random_state=seed)  # fmt: skip
+def pair_scale(y: np.ndarray, k: int) -> float:
+    """``k Σ_i w_i`` with the class-balanced w_i = N / N_{y_i} of eq. 13: k times N times the number of classes.
+
+    The weighted number of target pairs in eq. 42's data terms; λ = (λ per pair) × this scale.
+    """
+    _, counts = np.unique(y, return_counts=True)
+    return float(k * len(y) * len(counts))
+
+
+def start_seed(seed: int, setting: int, fold: int) -> int:
+    """The random start of the cross-validation fit of grid setting ``setting`` on fold ``fold``."""
+    return int(rng_for(seed, "cv-start", str(setting), str(fold)).integers(2**31))
+
+
+def _rlmca(settings: ProtocolSettings, c: float, lam_per_pair: float, y: np.ndarray, init, max_iter: int,
+           seed: int) -> Pipeline:  # fmt: skip
+    """Standardise, RLMCA (λ = ``lam_per_pair`` × :func:`pair_scale` of the labels ``y`` it is fitted on), kNN."""
+    model = RLMCA(n_components=settings.n_components, k=settings.k, c=c, lam=lam_per_pair * pair_scale(y, settings.k),
+                  init=init, max_iter=max_iter, tol=settings.tol, random_state=seed)  # fmt: skip
     return Pipeline([("scale", StandardScaler()), ("rlmca", model), ("knn", KNearestClassifier(settings.k))])
 
 
@@ -167,10 +190,23 @@ class StandardisedFolds:
         return self._projected[(f, dim)]
 
 
-def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, targets=None, prepared=None):
+@dataclass(frozen=True)
+class CrossValidation:
+    """What :func:`cross_validate_transform` found: the chosen setting and the start of the final fit."""
+
+    chosen: int  # index of the chosen setting in the grid
+    score: float  # its pooled out-of-fold score
+    init: np.ndarray | str  # the best fold's components_, or "random" when no fold could be trained
+    fits: int  # fold models fitted
+    unconverged: int  # of those, the ones whose optimiser stopped at its iteration cap (``converged_`` False)
+
+
+def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainable, targets=None, prepared=None,
+                             seed: int = 0) -> CrossValidation:  # fmt: skip
     """Pick a metric-learning setting by pooled out-of-fold ``score``; keep the best fold's transform.
 
-    ``make(setting, y)`` builds a pipeline, to be fit on labels ``y``, that starts with a
+    ``make(setting, y, random_state)`` builds a pipeline, to be fit on labels ``y`` from the random
+    start ``random_state`` (:func:`start_seed` of ``seed``, the setting and the fold), that starts with a
     ``StandardScaler``, whose second-to-last step has ``components_`` (the transform) and whose
     last step classifies; each fold is standardised once (``prepared``, a :class:`StandardisedFolds`
     of ``X`` and ``folds``, made here if not given) and the rest of every setting's pipeline is fit
@@ -178,15 +214,15 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
     ``trainable(y)`` are skipped. ``targets(A, rows)``, optional, gives the target neighbours of a
     fold's standardised training rows ``A`` (``X[rows]`` standardised), computed once per fold and
     passed to every setting's fit (they do not depend on the setting). Ties go to the earlier
-    setting in ``grid``. Returns (index of the chosen setting, its pooled score, init) where init
-    is the ``components_`` of the single fold model that scored best among the settings with the
-    chosen setting's ``n_components`` (the initialisation protocol of §3.d.1; ties to the earlier
-    setting, then the earlier fold), or "random" when no fold could be trained.
+    setting in ``grid``. The returned init is the ``components_`` of the single fold model that
+    scored best among the settings with the chosen setting's ``n_components`` (the initialisation
+    protocol of §3.d.1; ties to the earlier setting, then the earlier fold).
     """
     prepared = StandardisedFolds(X, folds) if prepared is None else prepared
     if prepared.folds is not folds or prepared.X.shape != np.shape(X):
         raise ValueError("cross_validate_transform: prepared must standardise these folds of an X of this shape")
     best_fold = {}  # n_components -> (fold score, (setting, fold) order, components)
+    fits = unconverged = 0
     truth = [[] for _ in grid]
     pred = [[] for _ in grid]
     with warnings.catch_warnings():
@@ -197,11 +233,13 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
             A, B = prepared.scaled(f)
             shared = None if targets is None else targets(A, a)
             for s, setting in enumerate(grid):
-                model = make(setting, y[a])
+                model = make(setting, y[a], start_seed(seed, s, f))
                 if not isinstance(model[0], StandardScaler):
                     raise TypeError(f"cross_validate_transform: the pipeline must start with a StandardScaler: {model}")
                 rest = model[1:]  # the same step objects: fitting it fits the model's transform
                 rest.fit(A, y[a], **({} if shared is None else {f"{rest.steps[-2][0]}__targets": shared}))
+                fits += 1
+                unconverged += not getattr(model[-2], "converged_", True)
                 p = rest.predict(B)
                 truth[s].append(y[b])
                 pred[s].append(p)
@@ -213,7 +251,7 @@ def cross_validate_transform(make, grid: list[dict], X, y, folds, score, trainab
     pooled = [score(np.concatenate(t), np.concatenate(p)) if t else -1.0 for t, p in zip(truth, pred, strict=True)]
     chosen = int(np.argmax(pooled))  # first maximum: the earlier setting wins ties
     init = best_fold.get(grid[chosen].get("n_components"), (None, None, "random"))[2]
-    return chosen, float(pooled[chosen]), init
+    return CrossValidation(chosen, float(pooled[chosen]), init, fits, unconverged)
 
 
 def fold_targets(y, k: int, groups=None):
@@ -236,22 +274,25 @@ def evaluate_rlmca(X, y, train, test, groups, settings: ProtocolSettings, groupe
         raise ValueError(f"the training part has {counts[1]} positives and {counts[0]} negatives; "
                          f"RLMCA with k={settings.k} needs at least {settings.k + 1} of each")  # fmt: skip
     prepared = StandardisedFolds(Xt, _folds(yt, gt, settings.cv_folds, seed, grouped)) if prepared is None else prepared
-    grid = [{"c": c, "lam": lam} for c, lam in product(settings.c_grid, settings.lam_grid)]
+    grid = [{"c": c, "lam_per_pair": lam} for c, lam in product(settings.c_grid, settings.lam_per_pair_grid)]
     targets = fold_targets(yt, settings.k, None if target_groups is None else target_groups[train])
-    chosen, cv_f1, init = cross_validate_transform(
-        lambda s, _: _rlmca(settings, s["c"], s["lam"], "random", settings.max_iter_cv, seed),
+    cv = cross_validate_transform(
+        lambda s, labels, start: _rlmca(settings, s["c"], s["lam_per_pair"], labels, "random", settings.max_iter_cv,
+                                        start),
         grid, Xt, yt, prepared.folds, f1_positive, lambda labels: _trainable(labels, settings.k), targets, prepared,
+        seed,
     )  # fmt: skip
-    c_best, lam_best = grid[chosen]["c"], grid[chosen]["lam"]
-    with warnings.catch_warnings():
+    best = grid[cv.chosen]
+    with warnings.catch_warnings():  # convergence is recorded in the row instead
         warnings.simplefilter("ignore", ConvergenceWarning)
-        final = _rlmca(settings, c_best, lam_best, init, settings.max_iter, seed)
+        final = _rlmca(settings, best["c"], best["lam_per_pair"], yt, cv.init, settings.max_iter, seed)
         final.fit(Xt, yt, rlmca__targets=targets(StandardScaler().fit_transform(Xt), np.arange(len(yt))))
     rlmca = final.named_steps["rlmca"]
     return {
         **_scores(y[test], final.predict(X[test])),
-        "c": c_best, "lam": lam_best, "cv_f1": cv_f1,
+        "c": best["c"], "lam_per_pair": best["lam_per_pair"], "cv_f1": cv.score,
         "nonzero_share": float(rlmca.nonzero_columns().mean()),
+        "cv_fits": cv.fits, "cv_unconverged": cv.unconverged, "n_iter": rlmca.n_iter_, "converged": rlmca.converged_,
         "components": rlmca.components_,
     }  # fmt: skip
 
@@ -370,7 +411,11 @@ def summary(results: pd.DataFrame, methods: tuple[str, ...], label_column: str) 
         for method in methods:
             part = frame[frame.method == method]
             out[method] = {"f1": round(float(part.f1.mean()), 6), "accuracy": round(float(part.accuracy.mean()), 6)}
-        out["rlmca"]["nonzero_share"] = round(float(frame[frame.method == "rlmca"].nonzero_share.mean()), 6)
+        rlmca = frame[frame.method == "rlmca"]
+        out["rlmca"]["nonzero_share"] = round(float(rlmca.nonzero_share.mean()), 6)
+        out["rlmca"]["unconverged_final"] = int((~rlmca.converged.astype(bool)).sum())  # of len(rlmca) final fits
+        out["rlmca"]["unconverged_cv"] = int(rlmca.cv_unconverged.sum())  # stopped at max_iter_cv
+        out["rlmca"]["cv_fits"] = int(rlmca.cv_fits.sum())
         return out
 
     modes = {mode: per_method(frame) for mode, frame in results.groupby("mode", sort=True)}

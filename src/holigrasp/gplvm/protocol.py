@@ -13,7 +13,9 @@ For one dataset and one random stratified split:
   CHI is computed on the standardised training data, one space for every method and setting.
 
 Both report the AMI of (training labels + predicted test labels) against the truth on train +
-test, the AMI on the training part alone, and the training CHI. Latent dimension settings:
+test, the AMI on the training part alone, and the training CHI. The AMI is eq. 61's, normalised
+by the larger entropy (:mod:`holigrasp.evaluation.ami`), in the selection as in the scores;
+scikit-learn's arithmetic-mean one is kept beside it (``ami_arithmetic``). Latent dimension settings:
 ``d2`` (PPCA to 2 dimensions for the baselines, q = 2 for the GP-LVMs) and ``d_ge2`` (the
 baselines' PPCA dimension cross-validated in ``pca_grid``, 0 = none; q in ``latent_grid``).
 Preprocessing (Table 0.5) is cross-validated for the baselines (none or standardisation);
@@ -43,12 +45,13 @@ from sklearn.cluster import (
 )
 from sklearn.decomposition import PCA
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.metrics import adjusted_mutual_info_score, calinski_harabasz_score
+from sklearn.metrics import calinski_harabasz_score
 from sklearn.mixture import GaussianMixture
 from sklearn.model_selection import StratifiedKFold
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
+from holigrasp.evaluation.ami import ami, ami_arithmetic
 from holigrasp.evaluation.mean_shift import mean_shift, nearest
 from holigrasp.gplvm.cgplvm import CGPLVM
 
@@ -60,7 +63,7 @@ TRAIN_SIZE = {"labelled_30_70": 0.3, "unlabelled_70_30": 0.7}
 # the tables of the ``uci_clustering`` stage
 RESULTS = pa.schema([("experiment", pa.string()), ("latent", pa.string()), ("dataset", pa.string()),
                      ("split", pa.int32()), ("method", pa.string()), ("ami", pa.float64()),
-                     ("ami_train", pa.float64()), ("chi_train", pa.float64()), ("setting", pa.string())])  # fmt: skip
+                     ("ami_arithmetic", pa.float64()), ("ami_train", pa.float64()), ("chi_train", pa.float64()), ("setting", pa.string())])  # fmt: skip
 LATENT_POINTS = pa.schema([("dataset", pa.string()), ("kind", pa.string()), ("index", pa.int32()),
                            ("z1", pa.float64()), ("z2", pa.float64()), ("cluster", pa.int32()),
                            ("label", pa.string())])  # fmt: skip
@@ -203,7 +206,7 @@ def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
         fold_scores = []
         for i, (a, b) in enumerate(folds):
             model, labels = fits.fit(method, setting, Y[a], f"fold{i}")
-            fold_scores.append(adjusted_mutual_info_score(np.r_[y[a], y[b]], np.r_[labels, _predict(model, Y[b])]))
+            fold_scores.append(ami(np.r_[y[a], y[b]], np.r_[labels, _predict(model, Y[b])]))
         scores.append(float(np.mean(fold_scores)))
     return candidates[int(np.argmax(scores))]
 
@@ -233,11 +236,11 @@ def evaluate_split(experiment, Y, y, train, test, settings: ClusteringSettings, 
         else:
             setting = select_unlabelled(method, candidates, fits, Yt)
         model, labels = fits.fit(method, setting, Yt, "train")
-        predicted = _predict(model, Y[test])
+        truth, predicted = np.r_[yt, y[test]], np.r_[labels, _predict(model, Y[test])]
         rows.append({
             "latent": latent, "method": method,
-            "ami": float(adjusted_mutual_info_score(np.r_[yt, y[test]], np.r_[labels, predicted])),
-            "ami_train": float(adjusted_mutual_info_score(yt, labels)),
+            "ami": ami(truth, predicted), "ami_arithmetic": ami_arithmetic(truth, predicted),
+            "ami_train": ami(yt, labels),
             "chi_train": chi(standardised, labels),
             "setting": json.dumps(setting, sort_keys=True),
         })  # fmt: skip

@@ -100,9 +100,13 @@ def protocol_results_schema(label_column: str) -> pa.Schema:
             ("negatives", pa.int32()),
             ("nonzero_share", pa.float64()),
             ("c", pa.float64()),
-            ("lam", pa.float64()),
+            ("lam_per_pair", pa.float64()),  # λ per weighted target pair (evaluation.protocol.pair_scale)
             ("pca_dim", pa.int32()),
             ("cv_f1", pa.float64()),
+            ("cv_fits", pa.int32()),  # RLMCA cross-validation fits of the split
+            ("cv_unconverged", pa.int32()),  # of those, stopped at max_iter_cv
+            ("n_iter", pa.int32()),  # the final RLMCA fit's iterations
+            ("converged", pa.bool_()),  # whether it met the tolerance before max_iter
         ]  # fmt: skip
     )
 
@@ -121,5 +125,9 @@ UCI_RESULTS = pa.schema(
         ("f1", pa.float64()),  # F1 of the kept class (balancing rows)
         ("dimension", pa.int32()),
         ("zero_columns", pa.int32()),
+        ("n_iter", pa.int32()),  # the final fit's iterations
+        ("converged", pa.bool_()),  # whether it met the tolerance before its iteration cap
+        ("cv_fits", pa.int32()),  # cross-validation fits (0 for LMNN, which has nothing to tune)
+        ("cv_unconverged", pa.int32()),  # of those, stopped at max_iter_cv
     ]  # fmt: skip
 )

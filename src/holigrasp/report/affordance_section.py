@@ -45,16 +45,27 @@ def affordance_table(results: pd.DataFrame) -> list[list[str]]:
     return rows
 
 
+def convergence_sentence(results: pd.DataFrame) -> str:
+    """How many RLMCA fits of the protocol stopped at their iteration cap, from the result rows."""
+    rlmca = results[results.method == "rlmca"]
+    final = int((rlmca.converged == False).sum())  # noqa: E712  (the column is nullable: None for the baselines)
+    return (f"Convergence: {final} of {len(rlmca)} final RLMCA fits stopped at their iteration cap before the "
+            f"tolerance, and {int(rlmca.cv_unconverged.sum())} of {int(rlmca.cv_fits.sum())} cross-validation fits "
+            "at theirs (a cheaper, capped fit, as the thesis's hinge approximation).")  # fmt: skip
+
+
 def add_affordance_section(report: Report, results_path: Path) -> None:
     results = pd.read_parquet(results_path)
     report.heading("Affordance detection")
     report.text(
-        "Per affordance, a binary problem: RLMCA (d = 3, k = 3, c and λ cross-validated, the best cross-validation "
-        "transform as the starting point of the final fit) with a kNN classifier on top, against kNN and a linear SVM "
+        "Per affordance, a binary problem: RLMCA (d = 3, k = 3, c and λ cross-validated, λ given per weighted target "
+        "pair so that a fold's fit and the final fit weigh it alike; every fold fit starts from its own random L and "
+        "the best-scoring fold's transform starts the final fit, §3.d.1) with a kNN classifier on top, against kNN "
+        "and a linear SVM "
         f"with a cross-validated PCA dimension (0–20). Cells: mean F1 (accuracy %) over {results.split.nunique()} "
         "splits; the best F1 of a row in bold; % = RLMCA's mean share of non-zero columns of L "
         f"(thesis: {THESIS_NONZERO_SHARE:.0%}). The last column is RLMCA's row of thesis Table 0.9 (real Kinect data, "
-        "265 captures), for orientation only: the objects, labels and sensor differ."
+        "265 captures), for orientation only: the objects, labels and sensor differ. " + convergence_sentence(results)
     )
     for mode, frame in results.groupby("mode", sort=False):
         report.heading(f"Table 0.9, {MODE_TITLES.get(mode, mode)}", 3)

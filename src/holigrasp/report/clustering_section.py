@@ -72,7 +72,10 @@ def add_clustering_section(report: Report, results_path: Path, latent_path: Path
         "most, inducing points are merged agglomeratively down to the true number of clusters, and test points get "
         "latent positions by maximising the trained model's predictive likelihood. Baselines are scikit-learn's with "
         "the Table 0.5 ranges, PPCA (scikit-learn PCA) and optional standardisation. Cells: mean AMI of training labels "
-        "plus predicted test labels (AMI on the training part alone); the thesis's train + test AMI beside it. "
+        "plus predicted test labels (AMI on the training part alone); the thesis's train + test AMI beside it. The AMI "
+        "is eq. 61's, normalised by the larger of the two entropies (scikit-learn's default before 0.22), in the "
+        "cross-validation as in the cells; scikit-learn's current arithmetic-mean AMI, never below it, is in the "
+        "results table as ami_arithmetic. "
         "Olivetti, UMist and Gesture are not available offline and are left out."
     )
     for experiment in EXPERIMENTS:

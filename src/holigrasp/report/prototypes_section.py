@@ -62,7 +62,7 @@ def add_prototypes_section(report: Report, prototypes_path: Path, latent_path: P
         "the two clouds' KDEs, σ = 5 mm, normalised to 1 for a cloud with itself), maximised over 8 turns about the "
         "approach and 3 shifts along it (eq. 46), gives the similarity matrix; two routes cluster it: Detry et al.'s "
         "kernel PCA and normalized cuts, and CGPLVM on its 20-dimensional projection (§5.c.3). The thesis judged the "
-        "result by eye; here the clusters are scored by the AMI against the local shape of the grasped part (the "
+        "result by eye; here the clusters are scored by the AMI (eq. 61) against the local shape of the grasped part (the "
         "catalogue part's primitive)."
     )
     counts = sorted({int(k) for m in metrics["ami"].values() for k in m})

@@ -27,6 +27,7 @@ from holigrasp.grasping.tasks import (
 )
 from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
+from holigrasp.report.affordance_section import convergence_sentence
 from holigrasp.report.document import Report
 from holigrasp.schema.demonstrate import TaskRuleParams
 
@@ -154,12 +155,14 @@ def add_tasks_section(report: Report, results_path: Path) -> None:
         "Per task a binary problem over the demonstrated grasps, by the protocol of the affordances: standardised "
         "features (the grasp vector of §5.g.1, with two grasp measures of ours beside those of §4.b.1: the offset of "
         "the grasp from the object's middle on each principal axis, and gravity's lever about the closing axis — "
-        "see holigrasp.features.grasp), RLMCA (d = 3, k = 3, c and λ cross-validated over 5 folds, the best "
-        "fold's transform starting the final fit, target neighbours taken from other objects) with kNN on top, "
+        "see holigrasp.features.grasp), RLMCA (d = 3, k = 3, c and λ per weighted target pair cross-validated over "
+        "5 folds, each fold fit from its own random start, the best fold's transform starting the final fit, target "
+        "neighbours taken from other objects) with kNN on top, "
         "against kNN and a linear SVM with a cross-validated PCA dimension and a classifier that answers at random. "
         f"Cells: mean F1 (accuracy %) over {results.split.nunique()} splits; the best F1 of a row in bold; % = "
         "RLMCA's share of non-zero columns. The last column is RLMCA's row of thesis Table 0.11 (a human's "
-        "demonstrations on a Kinect, 119 grasps at most per task), for orientation only."
+        "demonstrations on a Kinect, 119 grasps at most per task), for orientation only. "
+        + convergence_sentence(results)
     )
     for mode, frame in results.groupby("mode", sort=False):
         report.heading(f"Table 0.11, {MODE_TITLES.get(mode, mode)}", 3)

@@ -22,7 +22,7 @@ class ProtocolParams(Section):
     k: int = Field(ge=1, le=50)
     n_components: int = Field(ge=1)
     c_grid: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=1)
-    lam_grid: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=1)
+    lam_per_pair_grid: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=1)  # λ / (k Σ_i w_i)
     max_iter: int = Field(ge=1)
     max_iter_cv: int = Field(ge=1)
     tol: float = Field(gt=0.0)
