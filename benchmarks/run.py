@@ -14,6 +14,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import bench_cv_cap  # noqa: E402
 import bench_features  # noqa: E402
 import bench_gplvm  # noqa: E402
 import bench_grasping  # noqa: E402
@@ -36,6 +37,7 @@ BENCHMARKS = [
     bench_features,
     bench_metric,
     bench_protocol,
+    bench_cv_cap,
     bench_uci,
     bench_gplvm,
     bench_grasping,
