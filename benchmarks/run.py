@@ -17,6 +17,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import bench_cv_cap  # noqa: E402
 import bench_features  # noqa: E402
 import bench_gplvm  # noqa: E402
+import bench_gplvm_gap  # noqa: E402
 import bench_grasping  # noqa: E402
 import bench_ingest  # noqa: E402
 import bench_metric  # noqa: E402
@@ -40,6 +41,7 @@ BENCHMARKS = [
     bench_cv_cap,
     bench_uci,
     bench_gplvm,
+    bench_gplvm_gap,
     bench_grasping,
     bench_prototypes,
     bench_transfer,

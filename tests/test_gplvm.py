@@ -110,6 +110,25 @@ def test_cgplvm_recovers_separated_clusters_and_assigns_new_points():
     assert model.aic() == pytest.approx(2 * 2 * 6 - 2 * model.log_prior_)
 
 
+def test_a_random_start_starts_from_normal_draws_instead_of_pca(monkeypatch):
+    """init="random": the optimiser starts from standard normal latent points, not PCA's (read back from
+    scipy's first argument). Whether such a start finds the clusters is measured, not assumed
+    (benchmarks/bench_gplvm_gap.py); on these blobs it does not, where the PCA start does."""
+    import holigrasp.gplvm.cgplvm as module
+
+    starts, original = [], module.minimize
+    monkeypatch.setattr(
+        module, "minimize", lambda fun, x0, **kw: (starts.append(x0.copy()), original(fun, x0, **kw))[1]
+    )
+    Y, y = blobs()
+    fits = {init: CGPLVM(3, n_inducing=6, n_restarts=1, init=init, random_state=0).fit(Y) for init in ("pca", "random")}
+    pca, random = (start[: 75 * 2].reshape(75, 2) for start in starts)
+    assert abs(np.corrcoef(pca[:, 0], Y @ np.linalg.svd(Y - Y.mean(0))[2][0])[0, 1]) > 0.99  # PCA's first axis
+    assert abs(random.std() - 1.0) < 0.2 and abs(np.corrcoef(random[:, 0], pca[:, 0])[0, 1]) < 0.4
+    assert np.isfinite(fits["random"].objective_) and fits["random"].objective_ < fits["pca"].objective_
+    assert adjusted_mutual_info_score(y, fits["pca"].labels_) > 0.9
+
+
 def test_the_prior_decorrelates_the_inducing_points():
     Y, _ = blobs(per=20)
     share = {}
@@ -127,6 +146,7 @@ def test_the_prior_decorrelates_the_inducing_points():
         ({"n_clusters": 8, "n_inducing": 6}, "n_clusters \\(8\\) cannot exceed n_inducing"),
         ({"n_components": 9}, "n_components \\(9\\) cannot exceed the number of features"),
         ({"beta": -1.0}, "beta"),
+        ({"init": "kmeans"}, "init"),
     ],
 )
 def test_bad_parameters_are_named(params, message):

@@ -8,7 +8,8 @@ the thesis's "GP-LVM" baseline).
 Choices where the thesis is silent or ambiguous:
 
 * Y is centred (the GP has a zero mean); scaling is left to the caller (a pipeline).
-* Initialisation: X from PCA of Y scaled to unit variance per latent dimension (as GPy does);
+* Initialisation: X from PCA of Y scaled to unit variance per latent dimension (as GPy does;
+  ``init="random"``: standard normal draws instead);
   Z a random subset of those points; s² the mean variance of Y, ℓ = 1, σ² = 0.1 s². The fit
   is repeated from ``n_restarts`` draws of Z (and small jitter on X) and the restart with the
   highest objective (bound + log prior) kept — the thesis notes the sensitivity to
@@ -184,6 +185,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         Added to K_MM's diagonal.
     linkage : {'complete', 'average', 'single'}, default='complete'
         How clusters of inducing points are merged ('single' is the thesis's literal rule).
+    init : {'pca', 'random'}, default='pca'
+        The latent points' start: PCA of Y scaled to unit variance, or standard normal draws.
     random_state : int, RandomState or None
 
     Attributes
@@ -202,11 +205,12 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "max_iter": [Interval(Integral, 1, None, closed="left")],
         "jitter": [Interval(Real, 0, None, closed="left")],
         "linkage": [StrOptions({"complete", "average", "single"})],
+        "init": [StrOptions({"pca", "random"})],
         "random_state": ["random_state"],
     }
 
     def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, n_restarts=3, max_iter=300,
-                 jitter=1e-6, linkage="complete", random_state=None):  # fmt: skip
+                 jitter=1e-6, linkage="complete", init="pca", random_state=None):  # fmt: skip
         self.n_clusters = n_clusters
         self.n_components = n_components
         self.n_inducing = n_inducing
@@ -215,6 +219,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         self.max_iter = max_iter
         self.jitter = jitter
         self.linkage = linkage
+        self.init = init
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -232,8 +237,11 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         rng = check_random_state(self.random_state)
         self.mean_ = Y.mean(0)
         Yc = Y - self.mean_
-        X0 = PCA(n_components=q, random_state=rng).fit_transform(Yc)
-        X0 = X0 / np.where(X0.std(0) > 0, X0.std(0), 1.0)
+        if self.init == "pca":
+            X0 = PCA(n_components=q, random_state=rng).fit_transform(Yc)
+            X0 = X0 / np.where(X0.std(0) > 0, X0.std(0), 1.0)
+        else:
+            X0 = rng.standard_normal((n, q))
         variance = float(max(Yc.var(0).mean(), 1e-12))
         layout = _Layout(n, m, q)
         fun = _scipy_objective(_compiled_objective(n, m, q), Yc, float(self.beta), float(self.jitter))

@@ -1,0 +1,116 @@
+"""Why the GP-LVM family is below the thesis: one hypothesis at a time on the labelled 30/70 splits (issue 11).
+
+The ``uci_clustering`` stage's own splits (10 stratified 30/70 splits of Iris and Wine, the stage's
+seeds), latent dimension 2. Every row fits one fixed setting on each training part (no
+cross-validation, so a row differs from the stage's only in what it names) and scores the AMI of
+eq. 61 on the training labels plus the predicted test labels, as Table 0.7 does. The first row is
+the stage's most chosen CGPLVM setting; each row below changes one thing: the prior strength β,
+the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
+standardisation, the latent dimension, and how a model's clusters are read out — through the
+inducing points (ours) or by k-means on the latent points (as a GPy user would, and as the
+thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the
+reference the thesis's numbers agree with. Quality, not speed: one run, the time of each row beside it.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+from sklearn.cluster import KMeans, MiniBatchKMeans
+from sklearn.model_selection import StratifiedShuffleSplit
+from sklearn.preprocessing import StandardScaler
+
+from holigrasp.datasets.uci import load
+from holigrasp.evaluation.ami import ami
+from holigrasp.gplvm.cgplvm import CGPLVM
+from holigrasp.gplvm.protocol import THESIS_AMI, TRAIN_SIZE
+from holigrasp.params import load_params
+from holigrasp.seeding import rng_for
+
+ROOT = Path(__file__).resolve().parents[1]
+EXPERIMENT = "labelled_30_70"
+BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
+        "latent": 2, "readout": "inducing"}  # fmt: skip
+VARIANTS = [
+    ("CGPLVM as the stage fits it (β = 1, 2 inducing points per cluster)", {}),
+    ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
+    ("plain GP-LVM (β = 0), k-means on the latent points", {"beta": 0.0, "readout": "kmeans"}),
+    ("CGPLVM, k-means on the latent points", {"readout": "kmeans"}),
+    ("β = 0.1", {"beta": 0.1}),
+    ("β = 10", {"beta": 10.0}),
+    ("β = 100", {"beta": 100.0}),
+    ("1 inducing point per cluster", {"inducing": 1}),
+    ("4 inducing points per cluster", {"inducing": 4}),
+    ("8 inducing points per cluster", {"inducing": 8}),
+    ("single linkage (the thesis's literal merge rule)", {"linkage": "single"}),
+    ("average linkage", {"linkage": "average"}),
+    ("random start instead of PCA", {"init": "random"}),
+    ("1 restart", {"n_restarts": 1}),
+    ("5 restarts", {"n_restarts": 5}),
+    ("not standardised", {"standardise": False}),
+    ("latent dimension 3", {"latent": 3}),
+]
+
+
+def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
+    """(AMI of eq. 61 on train + test, clusters found) of one setting on one split."""
+    k = len(np.unique(y))
+    scaler = StandardScaler().fit(Y[train]) if setting["standardise"] else None
+    Yt, Ys = (Y[train], Y[test]) if scaler is None else (scaler.transform(Y[train]), scaler.transform(Y[test]))
+    if setting.get("method") == "mbkm":
+        model = MiniBatchKMeans(k, random_state=seed, n_init=3).fit(Yt)
+        labels, predicted = model.labels_, model.predict(Ys)
+    else:
+        model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"] * k, beta=setting["beta"],
+                       n_restarts=setting["n_restarts"], linkage=setting["linkage"], init=setting["init"],
+                       random_state=seed).fit(Yt)  # fmt: skip
+        if setting["readout"] == "kmeans":
+            means = KMeans(k, n_init=10, random_state=seed).fit(model.latent_)
+            labels, predicted = means.labels_, means.predict(model.transform(Ys))
+        else:
+            labels, predicted = model.labels_, model.predict(Ys)
+    return ami(np.r_[y[train], y[test]], np.r_[labels, predicted]), len(np.unique(labels))
+
+
+def run() -> dict:
+    params = load_params(ROOT / "params.yaml").uci_clustering
+    data = {}
+    for dataset in ("iris", "wine"):
+        Y, y = load(dataset)
+        seed = int(rng_for(params.seed, "uci-clustering-splits", dataset, EXPERIMENT).integers(2**31))
+        sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[EXPERIMENT], random_state=seed)
+        data[dataset] = (Y, y, [(np.sort(a), np.sort(b)) for a, b in sss.split(Y, y)])
+    rows = []
+    variants = [*VARIANTS, ("MB k-means on the standardised data (reference)", {"method": "mbkm"})]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name, change in variants:
+            setting, cells, started = {**BASE, **change}, [], time.perf_counter()
+            for dataset, (Y, y, pairs) in data.items():
+                outcomes = [score(setting, Y, y, a, b, int(rng_for(params.seed, "gap", dataset, str(i)).integers(2**31)))
+                            for i, (a, b) in enumerate(pairs)]  # fmt: skip
+                values = np.array([v for v, _ in outcomes])
+                cells += [f"{values.mean():.3f} ± {values.std():.3f}", float(np.mean([c for _, c in outcomes]))]
+            rows.append([name, *cells, f"{time.perf_counter() - started:.0f}"])
+    thesis = THESIS_AMI[EXPERIMENT]["d2"]
+    return {
+        "title": "The GP-LVM gap, one hypothesis at a time (labelled 30/70, latent dimension 2)",
+        "columns": [
+            "setting (one change from the first row)",
+            "Iris AMI (eq. 61), mean ± std of 10 splits",
+            "Iris clusters found",
+            "Wine AMI",
+            "Wine clusters found",
+            "s",
+        ],  # fmt: skip
+        "rows": rows,
+        "notes": (
+            f"Thesis Table 0.7 (d = 2): CGPLVM {thesis['iris']['cgplvm']:.2f} Iris / "
+            f"{thesis['wine']['cgplvm']:.2f} Wine, GP-LVM {thesis['iris']['gplvm']:.2f} / "
+            f"{thesis['wine']['gplvm']:.2f}, MB k-means {thesis['iris']['mbkm']:.2f} / "
+            f"{thesis['wine']['mbkm']:.2f}. 3 clusters asked for on both."
+        ),
+    }
