@@ -299,7 +299,7 @@ uci_clustering:
   standardise_grid: [false, true]  # baseline preprocessing: none or standardisation (Table 0.5)
   pca_grid: [0, 2, 5, 10, 20]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
   latent_grid: [2, 3]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting
-  inducing_per_cluster: [2, 4]  # inducing points M = value x number of clusters
+  inducing_per_cluster: [1, 2]  # inducing points M = value x number of clusters; 1 (no merging) lifts Wine from 0.54 to 0.80, 4 was the least stable (BENCHMARKS.md, the GP-LVM gap)
   beta_grid: [1.0, 10.0]     # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0
   ap_damping: [0.5, 0.75, 0.97]      # Affinity Propagation damping (Table 0.5: 0.5-0.97)
   birch_threshold: [0.1, 0.5, 1.0, 5.0]  # Birch threshold (Table 0.5: 0.1-5)
