@@ -296,10 +296,10 @@ uci_clustering:
   datasets: [iris, wine]     # Tables 0.7-0.8; vowel and balance load too but cost far more (N 528, 625); Olivetti, UMist, Gesture are not available offline
   splits: 10                # random stratified splits per dataset and experiment (thesis: 10)
   cv_folds: 5               # cross-validation in the labelled 30/70 experiment (thesis: 5)
-  standardise_grid: [false, true]  # baseline preprocessing: none or standardisation (Table 0.5)
+  standardise_grid: [false, true]  # preprocessing: none or standardisation (Table 0.5); the GP-LVMs' too in the labelled experiment
   pca_grid: [0, 2, 5, 10, 20]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
   latent_grid: [2, 3]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting
-  inducing_per_cluster: [1, 2]  # inducing points M = value x number of clusters; 1 (no merging) lifts Wine from 0.54 to 0.80, 4 was the least stable (BENCHMARKS.md, the GP-LVM gap)
+  inducing_per_cluster: [1]  # inducing points M = value x number of clusters; 1 (no merging) lifts Wine from 0.54 to 0.80 and beats 2 and 4 on both; 8 did better on Iris only (BENCHMARKS.md, the GP-LVM gap)
   beta_grid: [1.0, 10.0]     # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0
   ap_damping: [0.5, 0.75, 0.97]      # Affinity Propagation damping (Table 0.5: 0.5-0.97)
   birch_threshold: [0.1, 0.5, 1.0, 5.0]  # Birch threshold (Table 0.5: 0.1-5)

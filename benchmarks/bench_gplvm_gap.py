@@ -51,6 +51,11 @@ VARIANTS = [
     ("1 restart", {"n_restarts": 1}),
     ("5 restarts", {"n_restarts": 5}),
     ("not standardised", {"standardise": False}),
+    ("1 inducing point per cluster, not standardised", {"inducing": 1, "standardise": False}),
+    (
+        "plain GP-LVM, 1 inducing point per cluster, not standardised",
+        {"beta": 0.0, "inducing": 1, "standardise": False},
+    ),
     ("latent dimension 3", {"latent": 3}),
 ]
 
@@ -84,7 +89,8 @@ def run() -> dict:
         sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[EXPERIMENT], random_state=seed)
         data[dataset] = (Y, y, [(np.sort(a), np.sort(b)) for a, b in sss.split(Y, y)])
     rows = []
-    variants = [*VARIANTS, ("MB k-means on the standardised data (reference)", {"method": "mbkm"})]
+    variants = [*VARIANTS, ("MB k-means on the standardised data (reference)", {"method": "mbkm"}),
+                ("MB k-means, not standardised (reference)", {"method": "mbkm", "standardise": False})]  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for name, change in variants:

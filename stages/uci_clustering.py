@@ -5,7 +5,7 @@ setting is chosen (cross-validated AMI, or CHI / AIC without labels), refitted a
 AMI of train + predicted test labels (:mod:`holigrasp.gplvm.protocol`). Writes the per-split
 rows (Parquet), the means as DVC metrics (``uci_clustering.json``: experiment → latent setting →
 dataset → method → mean AMI) and, for the report's latent-space plots, one CGPLVM fitted to each
-whole standardised dataset with the setting the labelled experiment chose most often.
+whole dataset (standardised or not, as chosen) with the setting the labelled experiment chose most often.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def latent_rows(dataset: str, Y: np.ndarray, y: np.ndarray, setting: dict, param
     model = CGPLVM(k, n_components=2, n_inducing=setting["inducing"], beta=setting["beta"],
                    n_restarts=params.n_restarts, max_iter=params.max_iter,
                    random_state=int(rng_for(params.seed, "uci-clustering-latent", dataset).integers(2**31)))  # fmt: skip
-    model.fit(StandardScaler().fit_transform(Y))
+    model.fit(StandardScaler().fit_transform(Y) if setting.get("standardise", True) else Y)
     rows = [{"dataset": dataset, "kind": "point", "index": i, "z1": float(a), "z2": float(b), "cluster": int(c),
              "label": str(t)} for i, ((a, b), c, t) in enumerate(zip(model.latent_, model.labels_, y, strict=True))]  # fmt: skip
     rows += [{"dataset": dataset, "kind": "inducing", "index": i, "z1": float(a), "z2": float(b), "cluster": int(c),

@@ -35,6 +35,10 @@ def test_grids_follow_the_latent_setting():
     assert len(grid("ap", "d2", 3, 4, full)) == 2 * 2  # standardise x damping
     assert {(s["latent"], s["inducing"], s["beta"]) for s in grid("cgplvm", "d2", 3, 4, full)} == {
         (2, 6, 1.0), (2, 6, 10.0), (2, 12, 1.0), (2, 12, 10.0)}  # fmt: skip
+    # preprocessing is chosen for the GP-LVMs with labels only; without, they standardise (the AIC is scale-bound)
+    assert {s["standardise"] for s in grid("cgplvm", "d2", 3, 4, full)} == {False, True}
+    assert {s["standardise"] for s in grid("cgplvm", "d2", 3, 4, full, "unlabelled_70_30")} == {True}
+    assert len(grid("gplvm", "d2", 3, 4, full, "unlabelled_70_30")) == 2  # inducing 2 or 4 per cluster
     assert {s["beta"] for s in grid("gplvm", "d_ge2", 3, 4, full)} == {0.0}
     assert {s["latent"] for s in grid("cgplvm", "d_ge2", 3, 2, full)} == {2}  # q never exceeds D
 
@@ -75,7 +79,7 @@ def test_one_split_of_iris(experiment):
     by_method = {r["method"]: r for r in rows if r["latent"] == "d2"}
     assert by_method["mbkm"]["ami"] > 0.5 and by_method["gmm"]["ami"] > 0.5
     assert all(-1.0 <= r["ami"] <= 1.0 and -1.0 <= r["ami_train"] <= 1.0 for r in rows)
-    assert json.loads(by_method["cgplvm"]["setting"]) == {"beta": 1.0, "inducing": 6, "latent": 2}
+    assert json.loads(by_method["cgplvm"]["setting"]) == {"beta": 1.0, "inducing": 6, "latent": 2, "standardise": True}
 
 
 def test_thesis_tables_have_every_cell():

@@ -18,8 +18,10 @@ by the larger entropy (:mod:`holigrasp.evaluation.ami`), in the selection as in 
 scikit-learn's arithmetic-mean one is kept beside it (``ami_arithmetic``). Latent dimension settings:
 ``d2`` (PPCA to 2 dimensions for the baselines, q = 2 for the GP-LVMs) and ``d_ge2`` (the
 baselines' PPCA dimension cross-validated in ``pca_grid``, 0 = none; q in ``latent_grid``).
-Preprocessing (Table 0.5) is cross-validated for the baselines (none or standardisation);
-the GP-LVMs always standardise. Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the
+Preprocessing (Table 0.5) is cross-validated (none or standardisation) for the baselines and, in
+the labelled experiment, for the GP-LVMs too: standardising lifts Wine and hurts Iris
+(BENCHMARKS.md, the GP-LVM gap). Without labels the GP-LVMs always standardise, because CGPLVM's
+AIC (the log prior of eq. 38 at the kernel's own variance) is not comparable across data scales. Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the
 true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
 Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
 training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile; it runs as
@@ -142,20 +144,22 @@ def build(method: str, setting: dict, k: int, settings: ClusteringSettings, seed
     if method in ("gplvm", "cgplvm"):
         model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"], beta=setting["beta"],
                        n_restarts=settings.n_restarts, max_iter=settings.max_iter, random_state=seed)  # fmt: skip
-        return Pipeline([("scale", StandardScaler()), ("model", model)])
+        return Pipeline([*([("scale", StandardScaler())] if setting["standardise"] else []), ("model", model)])
     steps = [("scale", StandardScaler())] if setting["standardise"] else []
     if setting["pca"]:
         steps.append(("pca", PCA(setting["pca"], random_state=seed)))
     return Pipeline([*steps, ("model", _clusterer(method, setting, k, seed))])
 
 
-def grid(method: str, latent: str, k: int, dim: int, settings: ClusteringSettings) -> list[dict]:
-    """The settings tried for one method and latent-dimension setting (Table 0.5 ranges)."""
+def grid(method: str, latent: str, k: int, dim: int, settings: ClusteringSettings,
+         experiment: str = "labelled_30_70") -> list[dict]:  # fmt: skip
+    """The settings tried for one method, latent-dimension setting and experiment (Table 0.5 ranges)."""
     if method in ("gplvm", "cgplvm"):
         latents = [2] if latent == "d2" else [q for q in settings.latent_grid if q <= dim]
         betas = [0.0] if method == "gplvm" else list(settings.beta_grid)
-        return [{"latent": q, "inducing": r * k, "beta": b}
-                for q, r, b in product(latents, settings.inducing_per_cluster, betas)]  # fmt: skip
+        scalings = settings.standardise_grid if experiment == "labelled_30_70" else (True,)  # module docstring
+        return [{"latent": q, "inducing": r * k, "beta": b, "standardise": s}
+                for q, r, b, s in product(latents, settings.inducing_per_cluster, betas, scalings)]  # fmt: skip
     pcas = [min(2, dim)] if latent == "d2" else sorted({p for p in settings.pca_grid if p < dim})
     extra = {"ap": [{"damping": v} for v in settings.ap_damping],
              "birch": [{"threshold": v} for v in settings.birch_threshold],
@@ -230,7 +234,7 @@ def evaluate_split(experiment, Y, y, train, test, settings: ClusteringSettings, 
     fits = _Fits(k, settings, seed)
     rows = []
     for latent, method in product(LATENT, METHODS):
-        candidates = grid(method, latent, k, dim, settings)
+        candidates = grid(method, latent, k, dim, settings, experiment)
         if experiment == "labelled_30_70":
             setting = select_labelled(method, candidates, fits, Yt, yt)
         else:

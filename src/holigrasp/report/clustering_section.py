@@ -71,7 +71,9 @@ def add_clustering_section(report: Report, results_path: Path, latent_path: Path
         "hyper-parameters; GP-LVM is the same model with β = 0. Points go to the inducing point they correlate with "
         "most, inducing points are merged agglomeratively down to the true number of clusters, and test points get "
         "latent positions by maximising the trained model's predictive likelihood. Baselines are scikit-learn's with "
-        "the Table 0.5 ranges, PPCA (scikit-learn PCA) and optional standardisation. Cells: mean AMI of training labels "
+        "the Table 0.5 ranges, PPCA (scikit-learn PCA) and optional standardisation, cross-validated for the GP-LVMs too "
+        "in the labelled experiment (without labels they always standardise: the AIC does not compare across data "
+        "scales). Cells: mean AMI of training labels "
         "plus predicted test labels (AMI on the training part alone); the thesis's train + test AMI beside it. The AMI "
         "is eq. 61's, normalised by the larger of the two entropies (scikit-learn's default before 0.22), in the "
         "cross-validation as in the cells; scikit-learn's current arithmetic-mean AMI, never below it, is in the "
@@ -85,5 +87,5 @@ def add_clustering_section(report: Report, results_path: Path, latent_path: Path
             report.heading(f"{TITLES[experiment]}, {LATENT_TITLES[latent]}", 3)
             report.table(*ami_table(results, experiment, latent), caption="the best mean of each dataset in bold")
     report.figure(latent_figure(pd.read_parquet(latent_path)), "cgplvm_latent",
-                  "CGPLVM fitted to each whole standardised dataset with the setting the labelled experiment chose most "
+                  "CGPLVM fitted to each whole dataset (standardised or not) with the setting the labelled experiment chose most "
                   "often: latent points coloured by their cluster, marker by true class; black crosses: inducing points.")  # fmt: skip
