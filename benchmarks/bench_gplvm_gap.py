@@ -4,7 +4,8 @@ The ``uci_clustering`` stage's own splits (10 stratified 30/70 splits of Iris an
 seeds), latent dimension 2. Every row fits one fixed setting on each training part (no
 cross-validation, so a row differs from the stage's only in what it names) and scores the AMI of
 eq. 61 on the training labels plus the predicted test labels, as Table 0.7 does. The first row is
-the stage's most chosen CGPLVM setting; each row below changes one thing: the prior strength β,
+the CGPLVM setting the stage chose most often before these measurements (since then it fits one
+inducing point per cluster and cross-validates standardisation); each row below changes one thing: the prior strength β,
 the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
 standardisation, the latent dimension, and how a model's clusters are read out — through the
 inducing points (ours) or by k-means on the latent points (as a GPy user would, and as the
@@ -35,7 +36,7 @@ EXPERIMENT = "labelled_30_70"
 BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
         "latent": 2, "readout": "inducing"}  # fmt: skip
 VARIANTS = [
-    ("CGPLVM as the stage fits it (β = 1, 2 inducing points per cluster)", {}),
+    ("CGPLVM as the stage fitted it before (β = 1, 2 inducing points per cluster, standardised)", {}),
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
     ("plain GP-LVM (β = 0), k-means on the latent points", {"beta": 0.0, "readout": "kmeans"}),
     ("CGPLVM, k-means on the latent points", {"readout": "kmeans"}),
