@@ -6,7 +6,7 @@ of §3.d.1 plays that part there) and only the final fit runs to ``max_iter``. H
 splits are evaluated twice by :func:`holigrasp.evaluation.protocol.evaluate_rlmca`, once as
 params.yaml says and once with ``max_iter_cv = max_iter`` (the CV fits run to the tolerance):
 the share of splits where the chosen (c, λ) agree, the test F1 of both, and how many CV fits hit
-the cap. Affordances: ``splits_per_label`` random splits of every affordance; tasks: one random
+the cap. Affordances: ``SPLITS_PER_AFFORDANCE`` (4) random splits of every affordance; tasks: one random
 split of every task (a converged task CV costs about 5× the capped one). Quality, not speed.
 """
 

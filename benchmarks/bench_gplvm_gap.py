@@ -5,8 +5,8 @@ seeds), latent dimension 2. Every row fits one fixed setting on each training pa
 cross-validation, so a row differs from the stage's only in what it names) and scores the AMI of
 eq. 61 on the training labels plus the predicted test labels, as Table 0.7 does. The first row is
 the CGPLVM setting the stage chose most often before these measurements (since then it fits one
-inducing point per cluster and cross-validates standardisation); each row below changes one thing: the prior strength β,
-the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
+inducing point per cluster and cross-validates standardisation); each row below changes one
+thing: the prior strength β, the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
 standardisation, the latent dimension, and how a model's clusters are read out — through the
 inducing points (ours) or by k-means on the latent points (as a GPy user would, and as the
 thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the

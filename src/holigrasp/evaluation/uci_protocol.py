@@ -12,8 +12,8 @@ For one dataset and one random stratified 70/30 split, standardised on the train
   number of (weighted) pairs and a fixed λ would mean less on Vowel than on Iris (the rule of the
   affordance protocol, :func:`holigrasp.evaluation.protocol.pair_scale`). Cross-validation is
   ``cv_folds``-fold stratified on the training part, scored by pooled out-of-fold accuracy; each
-  fold fit starts from its own random transform and the final fit from the best fold's (§3.d.1). LMCA and RLMCA use the
-  class weights of eq. 13 (the thesis's extension; the UCI classes are nearly balanced except
+  fold fit starts from its own random transform and the final fit from the best fold's (§3.d.1).
+  LMCA and RLMCA use the class weights of eq. 13 (the thesis's extension; the UCI classes are nearly balanced except
   Balance's B); LMNN is the original, unweighted.
 * Table 0.1: one class drawn at random per split is kept and every other class merged into
   the rest; LMCA balanced and unbalanced (c and d cross-validated by the F1 of the kept

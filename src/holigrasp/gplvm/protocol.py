@@ -21,8 +21,8 @@ baselines' PPCA dimension cross-validated in ``pca_grid``, 0 = none; q in ``late
 Preprocessing (Table 0.5) is cross-validated (none or standardisation) for the baselines and, in
 the labelled experiment, for the GP-LVMs too: standardising lifts Wine and hurts Iris
 (BENCHMARKS.md, the GP-LVM gap). Without labels the GP-LVMs always standardise, because CGPLVM's
-AIC (the log prior of eq. 38 at the kernel's own variance) is not comparable across data scales. Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the
-true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
+AIC (the log prior of eq. 38 at the kernel's own variance) is not comparable across data scales.
+Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
 Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
 training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile; it runs as
 :mod:`holigrasp.evaluation.mean_shift` (scikit-learn's algorithm, every seed at once).
@@ -65,7 +65,8 @@ TRAIN_SIZE = {"labelled_30_70": 0.3, "unlabelled_70_30": 0.7}
 # the tables of the ``uci_clustering`` stage
 RESULTS = pa.schema([("experiment", pa.string()), ("latent", pa.string()), ("dataset", pa.string()),
                      ("split", pa.int32()), ("method", pa.string()), ("ami", pa.float64()),
-                     ("ami_arithmetic", pa.float64()), ("ami_train", pa.float64()), ("chi_train", pa.float64()), ("setting", pa.string())])  # fmt: skip
+                     ("ami_arithmetic", pa.float64()), ("ami_train", pa.float64()), ("chi_train", pa.float64()),
+                     ("setting", pa.string())])  # fmt: skip
 LATENT_POINTS = pa.schema([("dataset", pa.string()), ("kind", pa.string()), ("index", pa.int32()),
                            ("z1", pa.float64()), ("z2", pa.float64()), ("cluster", pa.int32()),
                            ("label", pa.string())])  # fmt: skip
