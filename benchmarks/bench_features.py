@@ -13,6 +13,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from holigrasp.catalogue.catalogue import load_catalogue, sample_instances
 from holigrasp.features.codebook import assign_words, fit_codebook
@@ -28,11 +29,13 @@ from holigrasp.params import load_params
 from holigrasp.perception.segmentation import segment_object
 from holigrasp.sim.capture import simulate_capture
 
+from timing import conditions, ratio, spread
+
 ROOT = Path(__file__).resolve().parents[1]
 CATEGORIES = ["mug", "water_bottle", "cereal_box", "hammer", "teapot", "ball", "spray_bottle", "frying_pan"]
 
 
-def run() -> dict:
+def run(repeats: int = 3) -> dict:
     params = load_params(ROOT / "params.yaml")
     fp = params.features
     catalogue = load_catalogue()
@@ -52,6 +55,8 @@ def run() -> dict:
         n: fit_codebook(np.vstack(d), fp.hog_words if n == "hog" else fp.fpfh_words, fp.seed) for n, d in pooled.items()
     }
 
+    # Every step on every capture, the captures in turn, ``repeats`` rounds after a warm-up round: the
+    # whole vector and its peer alternate capture by capture, so their ratio is taken pair by pair.
     times = defaultdict(list)
 
     def timed(name, fn, *args):
@@ -60,35 +65,48 @@ def run() -> dict:
         times[name].append(time.perf_counter() - t0)
         return out
 
-    for cloud, rgb in scenes:
-        rng = np.random.default_rng(0)
-        timed("whole stacked vector", stack_features, cloud, rgb, fp, codebooks, material, rng)
-        for r in fp.fpfh_radii_m:
-            d = timed("FPFH, open3d (peer)", fpfh, cloud.points, cloud.normals, r, fp.fpfh_max_nn)
-            timed("FPFH word assignment", assign_words, d, codebooks[fpfh_group(r)])
-        timed("convex hull volume", convex_hull_volume, cloud.points)
-        timed("RANSAC primitives", fit_primitives, cloud.points, cloud.normals, fp.ransac_iterations,
-              fp.ransac_distance_m, fp.ransac_max_points, rng)  # fmt: skip
-        timed("intensity + gradient histograms", gradient_features, rgb, cloud.pixels, fp.histogram_bins,
-              fp.gradient_sigma_px, fp.gradient_max)  # fmt: skip
-        timed("colour quantisation (Alg. 4)", quantise_colours, rgb, cloud.pixels, fp.felzenszwalb_scale,
-              fp.felzenszwalb_sigma, fp.felzenszwalb_min_size)  # fmt: skip
-        region = object_region(cloud.pixels, rgb.shape[:2], margin=int(fp.material.sift_size_px))
-        timed("material: dense SIFT + Fisher vector + SVM", material.scores, region.crop(rgb), region.mask)
-        timed("HoG blocks", hog_blocks, rgb, cloud.pixels, fp.hog_cell_px)
-    per_capture = {k: float(np.sum(v)) / len(scenes) for k, v in times.items()}
-    whole = per_capture["whole stacked vector"]
-    peer = per_capture["FPFH, open3d (peer)"]
+    with threadpool_limits(1):
+        for round_ in range(repeats + 1):
+            if round_ == 1:
+                times.clear()  # the first round warmed up the compiled kernels and caches
+            for cloud, rgb in scenes:
+                rng = np.random.default_rng(0)
+                timed("whole stacked vector", stack_features, cloud, rgb, fp, codebooks, material, rng)
+                peer = 0.0
+                for r in fp.fpfh_radii_m:
+                    d = timed("FPFH, one radius", fpfh, cloud.points, cloud.normals, r, fp.fpfh_max_nn)
+                    peer += times["FPFH, one radius"][-1]
+                    timed("FPFH word assignment", assign_words, d, codebooks[fpfh_group(r)])
+                times["FPFH, open3d (peer)"].append(peer)
+                timed("convex hull volume", convex_hull_volume, cloud.points)
+                timed("RANSAC primitives", fit_primitives, cloud.points, cloud.normals, fp.ransac_iterations,
+                      fp.ransac_distance_m, fp.ransac_max_points, rng)  # fmt: skip
+                timed("intensity + gradient histograms", gradient_features, rgb, cloud.pixels, fp.histogram_bins,
+                      fp.gradient_sigma_px, fp.gradient_max)  # fmt: skip
+                timed("colour quantisation (Alg. 4)", quantise_colours, rgb, cloud.pixels, fp.felzenszwalb_scale,
+                      fp.felzenszwalb_sigma, fp.felzenszwalb_min_size)  # fmt: skip
+                region = object_region(cloud.pixels, rgb.shape[:2], margin=int(fp.material.sift_size_px))
+                timed("material: dense SIFT + Fisher vector + SVM", material.scores, region.crop(rgb), region.mask)
+                timed("HoG blocks", hog_blocks, rgb, cloud.pixels, fp.hog_cell_px)
+    order = ["whole stacked vector", "FPFH, open3d (peer)"]
+    per_capture = {name: np.asarray(times[name]) for name in order + [n for n in times if n not in order]}
+    del per_capture["FPFH, one radius"]
+    for name in ("FPFH word assignment",):  # one entry per radius: summed per capture
+        per_capture[name] = per_capture[name].reshape(-1, len(fp.fpfh_radii_m)).sum(1)
+    whole = float(np.median(per_capture["whole stacked vector"]))
     points = int(np.mean([len(c.points) for c, _ in scenes]))
     rows = [
-        [name, 1000 * t, 100 * t / whole if name != "whole stacked vector" else 100.0]
+        [name, spread(t, 1e3), 100 * float(np.median(t)) / whole if name != "whole stacked vector" else 100.0]
         for name, t in per_capture.items()
     ]
     return {
         "title": f"Feature throughput ({len(scenes)} captures at 640x480, {points} points on average)",
-        "columns": ["step", "time per capture (ms)", "share of the whole (%)"],
+        "columns": ["step", "time per capture (ms), median (min–max)", "share of the whole (%, medians)"],
         "rows": rows,
-        "notes": f"Whole stacked vector: {1 / whole:.2f} captures per second per core. Ratio of the whole to the peer "
-        f"(open3d FPFH at {len(fp.fpfh_radii_m)} radii): {whole / peer:.2f}. The features stage runs "
-        f"{fp.workers} worker processes, plus the one-off fits of the codebooks and the material classifier.",
+        "notes": f"{repeats} rounds over the {len(scenes)} captures after a warm-up round. Whole stacked vector: "
+        f"{1 / whole:.2f} captures per second per core. Ratio of the whole to the peer (open3d FPFH at "
+        f"{len(fp.fpfh_radii_m)} radii), capture by capture: "
+        f"{ratio(per_capture['whole stacked vector'], per_capture['FPFH, open3d (peer)'])}. The features stage runs "
+        f"{fp.workers} worker processes, plus the one-off fits of the codebooks and the material classifier. "
+        f"{conditions()}.",
     }

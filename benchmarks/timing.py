@@ -49,5 +49,6 @@ def ratio(slower: list[float], faster: list[float]) -> str:
 def conditions() -> str:
     """The thread settings and library versions a timing was taken under, for the notes of a table."""
     pools = ", ".join(f"{p['internal_api']} {p['version']}" for p in threadpool_info())
-    return (f"one thread per process (threadpoolctl; NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'unset')}); "
+    return (f"Conditions: one thread per process (threadpoolctl; "
+            f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'unset')}); "
             f"thread pools: {pools or 'none'}")  # fmt: skip

@@ -191,7 +191,7 @@ SUFFICIENT_DECREASE = 1e-4  # SpaRSA's sigma: the share of the quadratic model's
 
 
 def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: float,
-                      memory: int = 5) -> tuple[np.ndarray, int, bool]:  # fmt: skip
+                      memory: int = 5) -> tuple[np.ndarray, int, bool, float]:  # fmt: skip
     """Proximal gradient with Barzilai–Borwein steps (SpaRSA) for ``f(L) + lam Σ‖L_m‖``; ``smooth(flat) -> (f, ∇f)``.
 
     Each iteration takes the step ``prox(L − t ∇f(L), t·lam)`` with t the BB step ``sᵀs / sᵀy``
@@ -200,7 +200,8 @@ def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: fl
     otherwise halved. The accepted point's value and gradient serve the next step, so an
     iteration costs one evaluation when its first step is accepted (FISTA's backtracking needs
     two or three). Stops when an accepted step lowers the objective by less than ``tol``
-    (relative). Returns the best point seen (flat), the iterations and whether it converged.
+    (relative). Returns the best point seen (flat), the iterations, whether it converged and the
+    objective at that point.
     """
     shape = L0.shape
 
@@ -233,8 +234,8 @@ def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: fl
         if value < best_value:
             best, best_value = L, value
         if 0 <= decrease <= tol * max(abs(value), 1.0):
-            return best.ravel(), iteration, True
-    return best.ravel(), max_iter, False
+            return best.ravel(), iteration, True, best_value
+    return best.ravel(), max_iter, False, best_value
 
 
 def too_small(label, count: int, k: int) -> ValueError:
@@ -425,15 +426,14 @@ class RLMCA(LinearTransformMixin, BaseEstimator):
             result = minimize(rlmca_loss_grad, L0.ravel(), args=smooth, jac=True, method="L-BFGS-B",
                               options={"maxiter": self.max_iter, "gtol": self.tol})  # fmt: skip
             L, self.n_iter_, self.converged_, message = result.x, int(result.nit), bool(result.success), result.message
+            loss = result.fun
         else:
-            L, self.n_iter_, self.converged_ = proximal_gradient(
+            L, self.n_iter_, self.converged_, loss = proximal_gradient(
                 lambda flat: rlmca_loss_grad(flat, *smooth), L0, float(self.lam), self.max_iter, self.tol
             )
             message = "relative objective change above tol"
         self.components_ = L.reshape(d, dim)
-        self.loss_ = float(
-            rlmca_loss_grad(L.ravel(), X, targets, y_idx, weights, float(self.c), float(self.lam), d, self.loss)[0]
-        )
+        self.loss_ = float(loss)  # the optimiser's value at L (eq. 42 with the penalty), not evaluated again
         if not self.converged_:
             warnings.warn(
                 f"RLMCA did not converge in {self.max_iter} iterations: {message}", ConvergenceWarning, stacklevel=2
