@@ -15,9 +15,13 @@ from holigrasp.metric.lmnn import LMNN
 from holigrasp.metric.rlmca import RLMCA
 
 
-@parametrize_with_checks([RLMCA(n_components=2, max_iter=30), LMNN(max_iter=30)])
+@parametrize_with_checks([RLMCA(n_components=2, max_iter=30), LMNN(max_iter=30),
+                          CGPLVM(n_clusters=2, n_inducing=4, n_restarts=1, max_iter=50)])  # fmt: skip
 def test_scikit_learn_estimator_checks(estimator, check):
-    """Each of scikit-learn's checks raises (an AssertionError or the estimator's own error) when it fails."""
+    """Each of scikit-learn's checks raises (an AssertionError or the estimator's own error) when it fails.
+
+    CGPLVM passes all of them, ``check_methods_subset_invariance`` included: ``transform`` optimises
+    every new point on its own (:mod:`holigrasp.gplvm.cgplvm`)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         check(estimator)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import minimize
 from sklearn.metrics import adjusted_mutual_info_score
 
 import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
@@ -168,3 +169,38 @@ def test_stable_cholesky_adds_jitter_only_when_needed():
     singular = np.ones((3, 3))  # rank 1: plain Cholesky fails
     L = stable_cholesky(singular, 1e-6)
     assert np.abs(L @ L.T - singular).max() < 1e-3
+
+
+def test_transform_optimises_each_point_on_its_own_to_scipys_optimum():
+    """A new point's latent position is the same alone as in a batch, and it is the optimum scipy's L-BFGS
+    finds for that point alone (the eq. 29 objective written out here in NumPy, from the same start)."""
+    from scipy.linalg import solve_triangular as np_solve_triangular
+
+    Y, _ = blobs()
+    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, random_state=0).fit(Y)
+    Y_new, _ = blobs(seed=1, per=6)
+    batch = model.transform(Y_new)
+    for i in (0, 7, 17):
+        # scikit-learn's tolerance: a line search on values cannot resolve steps much below sqrt(eps)
+        np.testing.assert_allclose(model.transform(Y_new[i : i + 1])[0], batch[i], rtol=0, atol=1e-7)
+    # the objective of one point, from the fitted model's parameters alone
+    Z, noise, Yc = model.inducing_, model.noise_, Y_new - model.mean_
+    kern = model._kernel
+    Kmm = kern(Z, Z) + model.jitter * np.eye(len(Z))
+    Kmn = kern(Z, model.latent_)
+    L_mm = np.linalg.cholesky(Kmm)
+    L_sigma = np.linalg.cholesky(Kmm + Kmn @ Kmn.T / noise)
+    W = np.linalg.solve(Kmm + Kmn @ Kmn.T / noise, Kmn @ (Y - model.mean_)) / noise
+
+    def objective(x, y):
+        k = kern(x[None, :], Z)[0]
+        a, b = np_solve_triangular(L_mm, k, lower=True), np_solve_triangular(L_sigma, k, lower=True)
+        var = model.variance_ - a @ a + b @ b + noise
+        return 0.5 * np.sum((y - k @ W) ** 2) / var + 0.5 * Y.shape[1] * np.log(var)
+
+    nearest = ((Yc[:, None, :] - (Y - model.mean_)[None, :, :]) ** 2).sum(2).argmin(1)
+    for i in (0, 7, 17):
+        peer = minimize(objective, model.latent_[nearest[i]], args=(Yc[i],), method="L-BFGS-B",
+                        options={"ftol": 1e-15, "gtol": 1e-12})  # fmt: skip
+        np.testing.assert_allclose(batch[i], peer.x, atol=1e-5)
+        assert objective(batch[i], Yc[i]) <= peer.fun + 1e-9

@@ -30,7 +30,10 @@ Choices where the thesis is silent or ambiguous:
 * New points: their latent positions maximise the predictive likelihood of the trained sparse GP
   (mean σ⁻² K_xM Σ K_MN Y, variance k(x,x) − K_xM K_MM⁻¹ K_Mx + K_xM Σ K_Mx + σ², eq. 29 with
   eq. 31–32), each started from the latent point of its nearest training point in data space;
-  the model itself is not refitted.
+  the model itself is not refitted. Each point is optimised on its own (a modified Newton method
+  run on all of them at once, :func:`_compiled_newton_step`), so a point's position does not
+  depend on the batch it came in: ``transform`` on a subset gives the subset's rows of the whole
+  (scikit-learn's ``check_methods_subset_invariance``; one L-BFGS run over the joint vector did not).
 * ``aic()`` is eq. 41 with the prior's log-likelihood: 2 q M − 2 log p(Z).
 """
 
@@ -55,6 +58,9 @@ from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from holigrasp.gplvm.bound import clustering_log_prior, rbf, titsias_bound
+
+NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
+NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
 
 
 class _Layout:
@@ -96,21 +102,47 @@ def _bound_and_prior(Y, X, Z, log_var, log_ell, log_noise, jitter, beta):
 
 
 @lru_cache(maxsize=64)
-def _compiled_predictive(n: int, d: int, m: int, q: int):
-    """jit-compiled negative predictive log-likelihood of n new points (and its gradient) for one shape.
+def _compiled_newton_step(d: int, m: int, q: int):
+    """jit-compiled step of the per-point modified Newton method on the negative predictive log-likelihood.
 
-    Mean ``K_xM W`` with W = Σ K_MN Y / σ², variance ``s² − ‖L_mm⁻¹ K_Mx‖² + ‖L_Σ⁻¹ K_Mx‖² + σ²``
-    (eq. 29 with q(f_M) of eq. 31–32; L_Σ is the Cholesky factor of Σ⁻¹ = K_MM + K_MN K_NM / σ²).
+    Point i's objective (data row y_i, latent x_i) is
+    ``½ ‖y_i − k(x_i, Z) W‖² / v_i + ½ d log v_i`` with mean weights W = Σ K_MN Y / σ² and variance
+    ``v_i = s² − ‖L_mm⁻¹ k‖² + ‖L_Σ⁻¹ k‖² + σ²`` (eq. 29 with q(f_M) of eq. 31–32; L_Σ is the
+    Cholesky factor of Σ⁻¹ = K_MM + K_MN K_NM / σ²). The points do not interact, so each takes its
+    own step: Newton's direction on the Hessian with its eigenvalues replaced by their magnitudes
+    (at least 1e-8 of the largest; Nocedal & Wright §3.4), so it always descends, then the longest
+    of 1, ½, … ½¹⁹ that meets Armijo's condition (c₁ = 1e-4). A point stops when no step is
+    accepted or its move is below :data:`NEWTON_TOL` in every coordinate. Returns the new latent
+    points and which of them are still moving.
     """
 
-    def negative(flat, Y, Z, W, L_mm, L_sigma, log_var, log_ell, noise):
-        Ksm = rbf(anp.reshape(flat, (n, q)), Z, log_var, log_ell)
-        a = solve_triangular(L_mm, Ksm.T, lower=True)
-        b = solve_triangular(L_sigma, Ksm.T, lower=True)
-        var = anp.exp(log_var) - anp.sum(a**2, 0) + anp.sum(b**2, 0) + noise
-        return 0.5 * anp.sum((Y - anp.dot(Ksm, W)) ** 2 / var[:, None]) + 0.5 * d * anp.sum(anp.log(var))
+    def point(x, y, Z, W, L_mm, L_sigma, log_var, log_ell, noise):
+        k = rbf(x[None, :], Z, log_var, log_ell)[0]
+        a = solve_triangular(L_mm, k, lower=True)
+        b = solve_triangular(L_sigma, k, lower=True)
+        var = anp.exp(log_var) - a @ a + b @ b + noise
+        return 0.5 * anp.sum((y - k @ W) ** 2) / var + 0.5 * d * anp.log(var)
 
-    return jax.jit(jax.value_and_grad(negative))
+    shared = (None,) * 7  # Z, W, L_mm, L_sigma, log_var, log_ell, noise
+    value_grad = jax.vmap(jax.value_and_grad(point), in_axes=(0, 0, *shared))
+    hessian = jax.vmap(jax.hessian(point), in_axes=(0, 0, *shared))
+    trials = jax.vmap(jax.vmap(point, in_axes=(0, None, *shared)), in_axes=(0, 0, *shared))
+    steps = 0.5 ** anp.arange(NEWTON_HALVINGS)
+
+    def step(X, Y, moving, *constants):
+        f, g = value_grad(X, Y, *constants)
+        eigenvalues, V = anp.linalg.eigh(hessian(X, Y, *constants))
+        floor = 1e-8 * anp.maximum(1.0, anp.max(anp.abs(eigenvalues), axis=1, keepdims=True))
+        scaled = anp.einsum("nji,nj->ni", V, g) / anp.maximum(anp.abs(eigenvalues), floor)
+        direction = -anp.einsum("nij,nj->ni", V, scaled)
+        slope = anp.sum(g * direction, axis=1)
+        f_trial = trials(X[:, None, :] + steps[None, :, None] * direction[:, None, :], Y, *constants)
+        accepted = anp.isfinite(f_trial) & (f_trial <= f[:, None] + 1e-4 * steps[None, :] * slope[:, None])
+        found = anp.any(accepted, axis=1) & moving
+        move = anp.where(found[:, None], steps[anp.argmax(accepted, axis=1)][:, None] * direction, 0.0)
+        return X + move, found & (anp.max(anp.abs(move), axis=1) > NEWTON_TOL)
+
+    return jax.jit(step)
 
 
 def _scipy_objective(fun, *args):
@@ -291,12 +323,15 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         Sigma_inv = Kmm + Kmn @ Kmn.T / noise
         L_sigma = stable_cholesky(Sigma_inv, self.jitter)
         weights = cho_solve((L_sigma, True), Kmn @ self._train) / noise
-        constants = (Yc, Z, weights, stable_cholesky(Kmm, self.jitter), L_sigma, np.log(self.variance_),
+        constants = (Z, weights, stable_cholesky(Kmm, self.jitter), L_sigma, np.log(self.variance_),
                      np.log(self.lengthscales_), noise)  # fmt: skip
-        fun = _scipy_objective(_compiled_predictive(*Yc.shape, len(Z), self.n_components), *constants)
-        start = self.latent_[nearest].ravel()
-        result = minimize(fun, start, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
-        return result.x.reshape(-1, self.n_components)
+        step = _compiled_newton_step(Yc.shape[1], len(Z), self.n_components)
+        X, moving = self.latent_[nearest], np.ones(len(Yc), bool)
+        for _ in range(self.max_iter):
+            X, moving = step(X, Yc, moving, *constants)
+            if not np.any(moving):
+                break
+        return np.asarray(X, dtype=np.float64)
 
     def predict_latent(self, latent) -> np.ndarray:
         """Hard cluster labels of (N, q) latent points."""
