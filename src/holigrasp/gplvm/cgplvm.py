@@ -61,6 +61,7 @@ from holigrasp.gplvm.bound import clustering_log_prior, rbf, titsias_bound
 
 NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
 NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
+NEWTON_FTOL = 2.2e-9  # ... or whose objective fell by less than this share (L-BFGS-B's default ftol, as before)
 
 
 class _Layout:
@@ -112,8 +113,10 @@ def _compiled_newton_step(d: int, m: int, q: int):
     own step: Newton's direction on the Hessian with its eigenvalues replaced by their magnitudes
     (at least 1e-8 of the largest; Nocedal & Wright §3.4), so it always descends, then the longest
     of 1, ½, … ½¹⁹ that meets Armijo's condition (c₁ = 1e-4). A point stops when no step is
-    accepted or its move is below :data:`NEWTON_TOL` in every coordinate. Returns the new latent
-    points and which of them are still moving.
+    accepted, its move is below :data:`NEWTON_TOL` in every coordinate, or its objective fell by
+    less than :data:`NEWTON_FTOL` of itself (far from the inducing points the objective flattens
+    towards a constant and a point would otherwise drift outwards for every iteration allowed).
+    Returns the new latent points and which of them are still moving.
     """
 
     def point(x, y, Z, W, L_mm, L_sigma, log_var, log_ell, noise):
@@ -139,8 +142,11 @@ def _compiled_newton_step(d: int, m: int, q: int):
         f_trial = trials(X[:, None, :] + steps[None, :, None] * direction[:, None, :], Y, *constants)
         accepted = anp.isfinite(f_trial) & (f_trial <= f[:, None] + 1e-4 * steps[None, :] * slope[:, None])
         found = anp.any(accepted, axis=1) & moving
-        move = anp.where(found[:, None], steps[anp.argmax(accepted, axis=1)][:, None] * direction, 0.0)
-        return X + move, found & (anp.max(anp.abs(move), axis=1) > NEWTON_TOL)
+        chosen = anp.argmax(accepted, axis=1)
+        move = anp.where(found[:, None], steps[chosen][:, None] * direction, 0.0)
+        decrease = f - anp.take_along_axis(f_trial, chosen[:, None], axis=1)[:, 0]
+        return X + move, (found & (anp.max(anp.abs(move), axis=1) > NEWTON_TOL)
+                          & (decrease > NEWTON_FTOL * anp.maximum(1.0, anp.abs(f))))  # fmt: skip
 
     return jax.jit(step)
 
