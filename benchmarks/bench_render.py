@@ -51,9 +51,9 @@ def run(repeats: int = 3) -> dict:
                 scene.add_object(instance, catalogue.materials, np.array([0.0, 0.0, 0.0, 1.0]), rng_for(0, "bench"))
 
                 def peer():
+                    flags = p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX
                     scene.client.getCameraImage(intr.width, intr.height, view_matrix, proj_matrix,
-                                                renderer=p.ER_TINY_RENDERER,
-                                                flags=p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX, shadow=1)  # fmt: skip
+                                                renderer=p.ER_TINY_RENDERER, flags=flags, shadow=1)  # fmt: skip
 
                 peer()  # warm-up
                 for view in range(repeats):
