@@ -91,8 +91,8 @@ def run(repeats: int = 3) -> dict:
     order = ["whole stacked vector", "FPFH, open3d (peer)"]
     per_capture = {name: np.asarray(times[name]) for name in order + [n for n in times if n not in order]}
     del per_capture["FPFH, one radius"]
-    for name in ("FPFH word assignment",):  # one entry per radius: summed per capture
-        per_capture[name] = per_capture[name].reshape(-1, len(fp.fpfh_radii_m)).sum(1)
+    words = per_capture["FPFH word assignment"]  # one entry per radius: summed per capture
+    per_capture["FPFH word assignment"] = words.reshape(-1, len(fp.fpfh_radii_m)).sum(1)
     whole = float(np.median(per_capture["whole stacked vector"]))
     points = int(np.mean([len(c.points) for c, _ in scenes]))
     rows = [

@@ -218,7 +218,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         Precision of the clustering prior (0: plain sparse GP-LVM).
     n_restarts : int, default=3
     max_iter : int, default=300
-        L-BFGS iterations per restart.
+        L-BFGS iterations per restart of the fit, and at most as many Newton iterations in ``transform``.
     jitter : float, default=1e-6
         Added to K_MM's diagonal.
     linkage : {'complete', 'average', 'single'}, default='complete'
