@@ -85,10 +85,11 @@ features:
   material:
     patches_per_material: 8  # rendered training patches per material, apart from the captures
     patch_px: 96
-    sift_step_px: 6         # dense SIFT grid
+    sift_step_px: 6         # dense SIFT and colour-statistics grid
     sift_size_px: 12.0
-    pca_components: 16      # SIFT decorrelation (thesis: 80)
+    pca_components: 16      # SIFT and colour-statistics decorrelation (thesis, SIFT: 80)
     gmm_components: 4      # Fisher vector vocabulary (thesis: 256)
+    sift_weight: 0.5        # SIFT's Fisher vector beside the colour one
     svm_c: 1.0
 
 affordances:

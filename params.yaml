@@ -93,12 +93,13 @@ features:
   hog_words: 33             # k-means codebook over HoG blocks; with the rest the vector has 234 columns
   codebook_samples: 20000   # descriptors sampled (seeded) to fit each codebook
   material:
-    patches_per_material: 40  # rendered training patches per material, apart from the captures
+    patches_per_material: 70  # rendered training patches per material, apart from the captures (40: 77 % on held-out patches)
     patch_px: 96
-    sift_step_px: 6         # dense SIFT grid
+    sift_step_px: 6         # dense SIFT and colour-statistics grid
     sift_size_px: 12.0
-    pca_components: 32      # SIFT decorrelation (thesis: 80)
+    pca_components: 32      # SIFT and colour-statistics decorrelation (thesis, SIFT: 80)
     gmm_components: 16      # Fisher vector vocabulary (thesis: 256)
+    sift_weight: 0.5        # SIFT's Fisher vector beside the colour one (held-out patches: 0 81 %, 0.25 81 %, 0.5 82 %, 1 82 %)
     svm_c: 1.0
 
 affordances:

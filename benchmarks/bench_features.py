@@ -86,7 +86,12 @@ def run(repeats: int = 3) -> dict:
                 timed("colour quantisation (Alg. 4)", quantise_colours, rgb, cloud.pixels, fp.felzenszwalb_scale,
                       fp.felzenszwalb_sigma, fp.felzenszwalb_min_size)  # fmt: skip
                 region = object_region(cloud.pixels, rgb.shape[:2], margin=int(fp.material.sift_size_px))
-                timed("material: dense SIFT + Fisher vector + SVM", material.scores, region.crop(rgb), region.mask)
+                timed(
+                    "material: dense SIFT and colour statistics + Fisher vectors + SVM",
+                    material.scores,
+                    region.crop(rgb),
+                    region.mask,
+                )
                 timed("HoG blocks", hog_blocks, rgb, cloud.pixels, fp.hog_cell_px)
     order = ["whole stacked vector", "FPFH, open3d (peer)"]
     per_capture = {name: np.asarray(times[name]) for name in order + [n for n in times if n not in order]}

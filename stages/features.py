@@ -99,10 +99,11 @@ def main() -> None:
     groups = feature_groups(params)
     word_groups = point_word_groups(params)
 
-    material, patch_accuracy = train_material_classifier(catalogue, params.material, params.seed)
+    progress = not args.no_progress
+    material, patch_accuracy = train_material_classifier(catalogue, params.material, params.seed, params.workers,
+                                                         progress)  # fmt: skip
     log.info("material classifier: %.1f%% on held-out rendered patches", 100 * patch_accuracy)
 
-    progress = not args.no_progress
     per_capture = math.ceil(params.codebook_samples / len(rows))
     jobs = [(r, str(args.captures), str(args.clouds), params, per_capture) for r in rows]
     samples, fpfh = zip(*parallel_map(sample_descriptors, jobs, params.workers, "codebook samples", progress),

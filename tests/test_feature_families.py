@@ -9,7 +9,7 @@ from scipy.special import logsumexp
 from holigrasp.features.codebook import assign_words, fit_codebook
 from holigrasp.features.colour import PALETTE, quantise_colours
 from holigrasp.features.gradients import derivative_magnitude, gradient_features
-from holigrasp.features.material import fisher_vector
+from holigrasp.features.material import fisher_vector, grid_keypoints, local_colour_statistics
 from holigrasp.features.stack import feature_groups, point_word_groups
 from holigrasp.params import load_params
 
@@ -95,6 +95,37 @@ def test_fisher_vector_matches_the_written_out_formula():
     np.testing.assert_allclose(fv, fisher_vector_loop(x, w, mu, var), atol=1e-12)
     assert np.linalg.norm(fv) == pytest.approx(1.0)
     assert not fisher_vector(np.zeros((0, 4)), w, mu, var).any()
+
+
+def test_local_colour_statistics_match_each_cell_sliced_out_of_the_edge_padded_image():
+    rng = np.random.default_rng(3)
+    rgb = rng.integers(0, 256, (23, 31, 3)).astype(np.uint8)
+    mask = rng.random((23, 31)) < 0.6
+    step, size = 3, 12.0
+    side = 3
+    padded = np.pad(rgb / 255.0, ((2 * side, 2 * side), (2 * side, 2 * side), (0, 0)), mode="edge")
+    rows, cols = grid_keypoints(mask, step)
+    expected = []
+    for r, c in zip(rows, cols, strict=True):
+        cells = []
+        for a in range(4):
+            for b in range(4):  # rows r - 2s + a s ... r - s + a s - 1 of the image, shifted by the padding 2s
+                block = padded[r + a * side : r + (a + 1) * side, c + b * side : c + (b + 1) * side].reshape(-1, 3)
+                cells.append(np.concatenate([block.mean(0), block.std(0)]))
+        expected.append(np.concatenate(cells))
+    got = local_colour_statistics(rgb, mask, step, size)
+    assert got.shape == (mask[::step, ::step].sum(), 96)
+    np.testing.assert_allclose(got, np.array(expected), atol=1e-6)
+
+
+def test_local_colour_statistics_of_one_colour_are_that_colour_without_spread():
+    rgb = np.zeros((40, 40, 3), np.uint8)
+    rgb[:] = (200, 100, 50)
+    stats = local_colour_statistics(rgb, np.ones((40, 40), bool), 6, 12.0).reshape(-1, 16, 6)
+    np.testing.assert_allclose(stats[..., :3], np.broadcast_to([200 / 255, 100 / 255, 50 / 255], stats[..., :3].shape),
+                               atol=1e-6)  # fmt: skip
+    np.testing.assert_allclose(stats[..., 3:], 0.0, atol=1e-3)  # float32 of sqrt(E[x^2] - E[x]^2) at rounding
+    assert local_colour_statistics(rgb, np.zeros((40, 40), bool), 6, 12.0).shape == (0, 96)
 
 
 def test_codebook_recovers_separated_clusters():

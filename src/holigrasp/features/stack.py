@@ -7,7 +7,7 @@ volume             1  convex-hull volume, m³
 shape              3  RANSAC similarity to cylinder, sphere, box (inlier share)
 dimensions         3  side lengths of the best primitive, m, largest first
 elongation         2  middle/major and minor/major
-material           6  linear-SVM scores glass … wood (Fisher vectors of dense SIFT)
+material           6  linear-SVM scores glass … wood (Fisher vectors of dense SIFT and local colour statistics)
 intensity         11  histogram of intensity over the object's pixels
 gradient1…3    3 × 11  histograms of 1st/2nd/3rd order gradient magnitude
 colour            15  Alg. 4 colour-quantisation histogram

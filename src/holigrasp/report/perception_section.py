@@ -53,10 +53,11 @@ def add_features_section(
     report.heading("Object features")
     report.text(
         f"{len(features)} captures × {sum(len(c) for c in groups.values())} stacked features (thesis §4.e.1: 234). "
-        f"The material classifier (one-against-rest linear SVMs on Fisher vectors of dense SIFT, trained on rendered "
-        f"material patches only) scores {metrics['material_patch_accuracy']:.0%} on held-out patches and names the "
-        f"material of most of an object's pixels in {metrics['material_capture_accuracy'] or 0:.0%} of the captures "
-        f"(chance: 17%). Codebooks are unsupervised k-means on descriptors of all captures; no affordance label is "
+        f"The material classifier (one-against-rest linear SVMs on two Fisher vectors, of dense SIFT and of local colour "
+        f"statistics in place of the thesis's pretrained CNN, trained on rendered material patches only) scores "
+        f"{metrics['material_patch_accuracy']:.0%} on held-out patches and names the material of most of an object's "
+        f"pixels in {metrics['material_capture_accuracy'] or 0:.0%} of the captures (chance: 17%; grey SIFT alone: 27%). "
+        f"Codebooks are unsupervised k-means on descriptors of all captures; no affordance label is "
         f"used before the affordance splits."
     )
     report.table(["group", "columns", "first column", "last column"], [[g, len(c), c[0], c[-1]] for g, c in groups.items()],

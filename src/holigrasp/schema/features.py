@@ -10,7 +10,8 @@ from holigrasp.schema.base import NonNeg, Section
 
 
 class MaterialParams(Section):
-    """Material classifier: dense SIFT → PCA → GMM Fisher vectors → one-vs-rest linear SVMs."""
+    """Material classifier: dense SIFT and local colour statistics → PCA → GMM Fisher vectors → one-vs-rest linear
+    SVMs (:mod:`holigrasp.features.material`)."""
 
     patches_per_material: int = Field(ge=4, le=10000)
     patch_px: int = Field(ge=32, le=512)
@@ -18,6 +19,7 @@ class MaterialParams(Section):
     sift_size_px: float = Field(gt=0.0, le=64.0)
     pca_components: int = Field(ge=2, le=128)
     gmm_components: int = Field(ge=1, le=512)
+    sift_weight: float = Field(ge=0.0, le=10.0)
     svm_c: float = Field(gt=0.0)
 
 
