@@ -284,6 +284,7 @@ uci_clustering:
   datasets: [iris]  # Tables 0.7-0.8 (Olivetti, UMist, Gesture are not available offline)
   splits: 1                # random stratified splits per dataset and experiment (thesis: 10)
   cv_folds: 2               # cross-validation in the labelled 30/70 experiment (thesis: 5)
+  unlabelled_cv_folds: 2    # the unlabelled 70/30 experiment's selection by CHI / AIC (thesis: 5)
   standardise_grid: [true]  # baseline preprocessing: none or standardisation (Table 0.5)
   pca_grid: [0, 2]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
   latent_grid: [2]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting

@@ -297,6 +297,7 @@ uci_clustering:
   datasets: [iris, wine]     # Tables 0.7-0.8; vowel and balance load too but cost far more (N 528, 625); Olivetti, UMist, Gesture are not available offline
   splits: 10                # random stratified splits per dataset and experiment (thesis: 10)
   cv_folds: 5               # cross-validation in the labelled 30/70 experiment (thesis: 5)
+  unlabelled_cv_folds: 5    # the unlabelled 70/30 experiment's selection by CHI / AIC (thesis: 5; 1 = one fit on the training part)
   standardise_grid: [false, true]  # preprocessing: none or standardisation (Table 0.5); the GP-LVMs' too in the labelled experiment
   pca_grid: [0, 2, 5, 10, 20]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
   latent_grid: [2, 3]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting

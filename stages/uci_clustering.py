@@ -45,7 +45,8 @@ log = logging.getLogger(__name__)
 def settings_of(p: ClusteringParams) -> ClusteringSettings:
     return ClusteringSettings(p.cv_folds, tuple(p.standardise_grid), tuple(p.pca_grid), tuple(p.latent_grid),
                               tuple(p.inducing_per_cluster), tuple(p.beta_grid), tuple(p.ap_damping),
-                              tuple(p.birch_threshold), tuple(p.meanshift_quantile), p.n_restarts, p.max_iter)  # fmt: skip
+                              tuple(p.birch_threshold), tuple(p.meanshift_quantile), p.n_restarts, p.max_iter,
+                              p.unlabelled_cv_folds)  # fmt: skip
 
 
 def evaluate_job(job) -> list[dict]:

@@ -123,3 +123,39 @@ def test_labelled_selection_picks_the_best_cross_validated_setting_of_a_real_gri
     for method in ("birch", "gmm", "mbkm", "cgplvm"):
         assert rows[("d2", method)]["ami"] > 0.5, method
     assert json.loads(rows[("d2", "cgplvm")]["setting"])["beta"] in (1.0, 10.0)
+
+
+def test_unlabelled_selection_picks_the_best_mean_chi_over_the_folds():
+    """Birch over two thresholds x PCA (none, 2) without labels: the chosen setting is the argmax of the mean CHI of
+    (fold-training labels + predicted held-out labels) on the standardised training part over unstratified folds,
+    recomputed here with scikit-learn's own pipeline and score (§3.l: five-fold cross-validation in both experiments)."""
+    from sklearn.cluster import Birch
+    from sklearn.decomposition import PCA
+    from sklearn.metrics import calinski_harabasz_score
+    from sklearn.model_selection import KFold
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    settings = ClusteringSettings(cv_folds=3, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
+                                  inducing_per_cluster=(1,), beta_grid=(1.0,), ap_damping=(0.9,),
+                                  birch_threshold=(0.1, 1.5), meanshift_quantile=(0.2,), n_restarts=1, max_iter=40,
+                                  unlabelled_cv_folds=3)  # fmt: skip
+    Y, y = load("iris")
+    order = np.random.default_rng(10).permutation(len(y))  # one fit on the whole part would choose otherwise here
+    train, test = np.sort(order[:105]), np.sort(order[105:])
+    rows = {(r["latent"], r["method"]): r for r in evaluate_split("unlabelled_70_30", Y, y, train, test, settings, 0)}
+    candidates = grid("birch", "d_ge2", 3, 4, settings, "unlabelled_70_30")
+    Yt = Y[train]
+    standardised = StandardScaler().fit_transform(Yt)
+    means = []
+    for s in candidates:
+        scores = []
+        for a, b in KFold(3, shuffle=True, random_state=0).split(Yt):
+            steps = [StandardScaler()] + ([PCA(s["pca"], random_state=0)] if s["pca"] else [])
+            model = make_pipeline(*steps, Birch(threshold=s["threshold"], n_clusters=3)).fit(Yt[a])
+            guess = np.r_[model[-1].labels_, model.predict(Yt[b])]
+            scores.append(calinski_harabasz_score(standardised[np.r_[a, b]], guess))
+        means.append(np.mean(scores))
+    assert len(set(np.round(means, 6))) > 1  # the grid's settings really differ on this split
+    assert json.loads(rows[("d_ge2", "birch")]["setting"]) == candidates[int(np.argmax(means))]
+    assert rows[("d2", "birch")]["ami"] > 0.5

@@ -7,10 +7,14 @@ For one dataset and one random stratified split:
   predicted held-out labels) against the truth over the whole training part, as §3.l.1 does;
   the chosen setting is refitted on the training part;
 * **unlabelled, 70/30**: no labels for selection. Baselines and GP-LVM are chosen by the
-  Calinski–Harabasz index (CHI) of their training partition, CGPLVM by the AIC of eq. 41
-  (lowest). CHI and AIC need no held-out part, so each setting is fitted once on the whole
-  training part rather than over folds (our simplification of "five-fold cross-validation").
-  CHI is computed on the standardised training data, one space for every method and setting.
+  Calinski–Harabasz index (CHI), CGPLVM by the AIC of eq. 41 (lowest), each averaged over a
+  ``cv_folds``-fold cross-validation of the training part ("we again use five-fold
+  cross-validation", §3.l) as the labelled experiment scores its folds: a fold's model is
+  fitted on the fold's training rows and the CHI is that of (its training labels + its predicted
+  held-out labels) over the whole training part; the AIC is the fold model's own. The folds are
+  unstratified (no labels). ``unlabelled_cv_folds: 1`` fits each setting once on the whole
+  training part instead (the stage in about half the time; README compares the two). CHI is computed on the standardised training data, one space for every
+  method and setting. The chosen setting is refitted on the whole training part.
 
 Both report the AMI of (training labels + predicted test labels) against the truth on train +
 test, the AMI on the training part alone, and the training CHI. The AMI is eq. 61's, normalised
@@ -49,7 +53,7 @@ from sklearn.decomposition import PCA
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import calinski_harabasz_score
 from sklearn.mixture import GaussianMixture
-from sklearn.model_selection import StratifiedKFold
+from sklearn.model_selection import KFold, StratifiedKFold
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
@@ -87,6 +91,7 @@ class ClusteringSettings:
     meanshift_quantile: tuple[float, ...]
     n_restarts: int
     max_iter: int
+    unlabelled_cv_folds: int = 5  # folds of the unlabelled experiment's selection (1 = one fit on the training part)
 
 
 class NearestCentroidWard(ClusterMixin, BaseEstimator):
@@ -217,12 +222,25 @@ def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
 
 
 def select_unlabelled(method, candidates, fits: _Fits, Y) -> dict:
-    """The setting with the best CHI (baselines, GP-LVM) or lowest AIC (CGPLVM) when fitted on Y."""
+    """The setting with the best mean cross-validated CHI (baselines, GP-LVM) or lowest mean AIC (CGPLVM) over
+    ``unlabelled_cv_folds`` folds; with one "fold" each setting is fitted once on all of ``Y``. First wins ties."""
+    n_folds = fits.settings.unlabelled_cv_folds
+    if n_folds == 1:
+        folds = [(np.arange(len(Y)), np.arange(0))]
+    else:
+        folds = list(KFold(n_folds, shuffle=True, random_state=fits.seed).split(Y))
     standardised = StandardScaler().fit_transform(Y)
     scores = []
     for setting in candidates:
-        model, labels = fits.fit(method, setting, Y, "train")
-        scores.append(-model[-1].aic() if method == "cgplvm" else chi(standardised, labels))
+        fold_scores = []
+        for i, (a, b) in enumerate(folds):
+            model, labels = fits.fit(method, setting, Y[a], "train" if n_folds == 1 else f"unlabelled-fold{i}")
+            if method == "cgplvm":
+                fold_scores.append(-model[-1].aic())
+            else:
+                guess = np.r_[labels, _predict(model, Y[b])] if len(b) else labels
+                fold_scores.append(chi(standardised[np.r_[a, b]], guess))
+        scores.append(float(np.mean(fold_scores)))
     return candidates[int(np.argmax(scores))]
 
 

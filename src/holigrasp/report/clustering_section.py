@@ -17,7 +17,7 @@ NAMES = {"gplvm": "GP-LVM", "cgplvm": "CGPLVM", "ap": "AP", "ward": "Ward", "bir
          "mbkm": "MB K-M", "ms": "MS"}  # fmt: skip
 TITLES = {
     "labelled_30_70": "Table 0.7: labelled, 30/70 (parameters by 5-fold cross-validated AMI)",
-    "unlabelled_70_30": "Table 0.8: unlabelled, 70/30 (parameters by CHI; CGPLVM by AIC, eq. 41)",
+    "unlabelled_70_30": "Table 0.8: unlabelled, 70/30 (parameters by cross-validated CHI; CGPLVM by AIC, eq. 41)",
 }
 LATENT_TITLES = {"d2": "latent dimension 2", "d_ge2": "latent dimension ≥ 2 (cross-validated)"}
 

@@ -17,6 +17,7 @@ class ClusteringParams(Section):
     datasets: list[Literal["iris", "wine", "vowel", "balance"]] = Field(min_length=1)
     splits: int = Field(ge=1, le=1000)
     cv_folds: int = Field(ge=2, le=20)
+    unlabelled_cv_folds: int = Field(ge=1, le=20)
     standardise_grid: list[bool] = Field(min_length=1)
     pca_grid: list[Annotated[int, Field(ge=0, le=20)]] = Field(min_length=1)
     latent_grid: list[Annotated[int, Field(ge=2, le=20)]] = Field(min_length=1)
