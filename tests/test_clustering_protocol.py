@@ -128,7 +128,8 @@ def test_labelled_selection_picks_the_best_cross_validated_setting_of_a_real_gri
 def test_unlabelled_selection_picks_the_best_mean_chi_over_the_folds():
     """Birch over two thresholds x PCA (none, 2) without labels: the chosen setting is the argmax of the mean CHI of
     (fold-training labels + predicted held-out labels) on the standardised training part over unstratified folds,
-    recomputed here with scikit-learn's own pipeline and score (§3.l: five-fold cross-validation in both experiments)."""
+    recomputed here with scikit-learn's own pipeline and score (§3.l: five-fold cross-validation in both
+    experiments)."""
     from sklearn.cluster import Birch
     from sklearn.decomposition import PCA
     from sklearn.metrics import calinski_harabasz_score

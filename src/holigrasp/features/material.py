@@ -257,8 +257,9 @@ def train_material_classifier(
         encoders[name] = FisherEncoder.fit([d for d, h in zip(descriptors, held_out, strict=True) if not h],
                                            params.pca_components, params.gmm_components, seed, name)  # fmt: skip
     dimension = sum(2 * e.gmm_means.size for e in encoders.values())
-    partial = MaterialClassifier(**encoders, sift_weight=params.sift_weight, svm_coef=np.zeros((len(MATERIALS), dimension)),
-                                 svm_intercept=np.zeros(len(MATERIALS)), step=step, size=size)  # fmt: skip
+    partial = MaterialClassifier(**encoders, sift_weight=params.sift_weight,
+                                 svm_coef=np.zeros((len(MATERIALS), dimension)), svm_intercept=np.zeros(len(MATERIALS)),
+                                 step=step, size=size)  # fmt: skip
     vectors = np.stack([partial.encode(rgb, mask) for _, (rgb, mask) in patches])
     svm = LinearSVC(C=params.svm_c, random_state=seed, max_iter=20_000).fit(vectors[~held_out], labels[~held_out])
     order = [list(svm.classes_).index(i) for i in range(len(MATERIALS))]

@@ -13,8 +13,9 @@ For one dataset and one random stratified split:
   fitted on the fold's training rows and the CHI is that of (its training labels + its predicted
   held-out labels) over the whole training part; the AIC is the fold model's own. The folds are
   unstratified (no labels). ``unlabelled_cv_folds: 1`` fits each setting once on the whole
-  training part instead (the stage in about half the time; README compares the two). CHI is computed on the standardised training data, one space for every
-  method and setting. The chosen setting is refitted on the whole training part.
+  training part instead (an unlabelled split in a third to a half of the time; README compares
+  the two). CHI is computed on the standardised training data, one space for every method and
+  setting. The chosen setting is refitted on the whole training part.
 
 Both report the AMI of (training labels + predicted test labels) against the truth on train +
 test, the AMI on the training part alone, and the training CHI. The AMI is eq. 61's, normalised
