@@ -1,8 +1,8 @@
 """DVC stage ``uci_clustering``: CGPLVM against GP-LVM and scikit-learn clustering (thesis §3.l, Tables 0.7–0.8).
 
 For every dataset, experiment (labelled 30/70, unlabelled 70/30) and split: each method's
-setting is chosen (cross-validated AMI, or CHI / AIC without labels), refitted and scored by the
-AMI of train + predicted test labels (:mod:`holigrasp.gplvm.protocol`). Writes the per-split
+setting is chosen (cross-validated AMI, or without labels CHI / AIC, also cross-validated),
+refitted and scored by the AMI of train + predicted test labels (:mod:`holigrasp.gplvm.protocol`). Writes the per-split
 rows (Parquet), the means as DVC metrics (``uci_clustering.json``: experiment → latent setting →
 dataset → method → mean AMI) and, for the report's latent-space plots, one CGPLVM fitted to each
 whole dataset (standardised or not, as chosen) with the setting the labelled experiment chose most often.
