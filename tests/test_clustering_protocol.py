@@ -24,12 +24,13 @@ from holigrasp.gplvm.protocol import (
 pytestmark = pytest.mark.unit
 TINY = ClusteringSettings(cv_folds=2, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
                           inducing_per_cluster=(2,), beta_grid=(1.0,), ap_damping=(0.9,), birch_threshold=(0.5,),
-                          meanshift_quantile=(0.2,), n_restarts=1, max_iter=60)  # fmt: skip
+                          meanshift_quantile=(0.2,), n_restarts=1, max_iter=60,
+                          unlabelled_cv_folds=2)  # fmt: skip
 
 
 def test_grids_follow_the_latent_setting():
     full = ClusteringSettings(5, (False, True), (0, 2, 5, 10, 20), (2, 3), (2, 4), (1.0, 10.0), (0.5, 0.97),
-                              (0.1, 5.0), (0.05, 0.5), 2, 100)  # fmt: skip
+                              (0.1, 5.0), (0.05, 0.5), 2, 100, 5)  # fmt: skip
     assert {s["pca"] for s in grid("gmm", "d2", 3, 13, full)} == {2}
     assert {s["pca"] for s in grid("gmm", "d_ge2", 3, 13, full)} == {0, 2, 5, 10}  # below D only; 0 = no PCA
     assert len(grid("ap", "d2", 3, 4, full)) == 2 * 2  # standardise x damping
@@ -100,7 +101,8 @@ def test_labelled_selection_picks_the_best_cross_validated_setting_of_a_real_gri
 
     settings = ClusteringSettings(cv_folds=3, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
                                   inducing_per_cluster=(2,), beta_grid=(1.0, 10.0), ap_damping=(0.9,),
-                                  birch_threshold=(0.1, 1.5), meanshift_quantile=(0.2,), n_restarts=1, max_iter=60)  # fmt: skip
+                                  birch_threshold=(0.1, 1.5), meanshift_quantile=(0.2,), n_restarts=1, max_iter=60,
+                                  unlabelled_cv_folds=2)  # fmt: skip
     Y, y = load("iris")
     order = np.random.default_rng(4).permutation(len(y))
     train, test = np.sort(order[:60]), np.sort(order[60:])

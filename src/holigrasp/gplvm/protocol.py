@@ -92,7 +92,7 @@ class ClusteringSettings:
     meanshift_quantile: tuple[float, ...]
     n_restarts: int
     max_iter: int
-    unlabelled_cv_folds: int = 5  # folds of the unlabelled experiment's selection (1 = one fit on the training part)
+    unlabelled_cv_folds: int  # folds of the unlabelled experiment's selection (1 = one fit on the training part)
 
 
 class NearestCentroidWard(ClusterMixin, BaseEstimator):

@@ -56,7 +56,7 @@ def add_features_section(
         f"The material classifier (one-against-rest linear SVMs on two Fisher vectors, of dense SIFT and of local colour "
         f"statistics in place of the thesis's pretrained CNN, trained on rendered material patches only) scores "
         f"{metrics['material_patch_accuracy']:.0%} on held-out patches and names the material of most of an object's "
-        f"pixels in {metrics['material_capture_accuracy'] or 0:.0%} of the captures (chance: 17%; grey SIFT alone: 27%). "
+        f"pixels in {metrics['material_capture_accuracy'] or 0:.0%} of the captures (chance: 17%; the grey-SIFT classifier before 2026-12-15: 27% on the default data). "
         f"Codebooks are unsupervised k-means on descriptors of all captures; no affordance label is "
         f"used before the affordance splits."
     )
