@@ -24,6 +24,7 @@ from sklearn.preprocessing import StandardScaler
 from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.datasets.uci import DatasetError, load
 from holigrasp.gplvm.cgplvm import CGPLVM
+from holigrasp.gplvm.compilation_cache import shared_compilation_cache
 from holigrasp.gplvm.protocol import (
     EXPERIMENTS,
     LATENT,
@@ -102,10 +103,17 @@ def main() -> None:
             sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[experiment], random_state=seed)
             jobs += [(dataset, experiment, i, Y, y, np.sort(a), np.sort(b), params)
                      for i, (a, b) in enumerate(sss.split(Y, y))]  # fmt: skip
+    # Larger datasets first (a short job ends the run), and each dataset's experiments split by split in turn,
+    # one job per worker at a time: the two workers start on different problem shapes and each loads the other's
+    # compilations from the shared cache instead of compiling them again. The rows keep the order of `jobs`.
+    order = sorted(range(len(jobs)), key=lambda i: (-jobs[i][3].size, jobs[i][2], EXPERIMENTS.index(jobs[i][1])))
     try:
-        outcomes = parallel_map(evaluate_job, jobs, params.workers, "uci clustering", not args.no_progress)
+        with shared_compilation_cache():
+            done = parallel_map(evaluate_job, [jobs[i] for i in order], params.workers, "uci clustering",
+                                not args.no_progress, chunksize=1)  # fmt: skip
     except ValueError as exc:
         raise StageError(f"uci clustering: {exc}") from exc
+    outcomes = [outcome for _, outcome in sorted(zip(order, done, strict=True), key=lambda pair: pair[0])]
     rows = [row for job_rows in outcomes for row in job_rows]
     results = pd.DataFrame(rows)
     latent = []

@@ -39,6 +39,7 @@ def test_dask_local_cluster_gives_the_local_results_in_order():
     jobs = list(range(12))[::-1]
     expected = [seeded_draw(j) for j in jobs]
     assert parallel_map(seeded_draw, jobs, 2, "local", progress=False) == expected
+    assert parallel_map(seeded_draw, jobs, 2, "one at a time", progress=False, chunksize=1) == expected
     assert parallel_map(seeded_draw, jobs, 2, "dask", progress=False, scheduler="local") == expected
 
 

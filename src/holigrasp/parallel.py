@@ -77,9 +77,12 @@ def _dask_map(fn: Callable[[T], R], jobs: list[T], workers: int, scheduler: str,
 
 
 def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: str, progress: bool = True,
-                 scheduler: str | None = None) -> list[R]:  # fmt: skip
+                 scheduler: str | None = None, chunksize: int = 2) -> list[R]:  # fmt: skip
     """``[fn(job) for job in jobs]`` in ``workers`` processes (in this process when ``workers`` is 1), or on the
-    Dask cluster ``scheduler`` names (default: the one :func:`configure` set)."""
+    Dask cluster ``scheduler`` names (default: the one :func:`configure` set).
+
+    ``chunksize``: jobs a local worker takes at a time (2 halves the round trips of short jobs; 1 lets
+    the next free worker take the very next job, for jobs of seconds whose order matters)."""
     jobs = list(jobs)
     scheduler = scheduler or _scheduler
     bar = tqdm(total=len(jobs), desc=desc, unit="item", disable=not progress)
@@ -94,7 +97,7 @@ def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: st
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, initializer=_single_threaded_worker, mp_context=context) as pool:
             results = []
-            for result in pool.map(fn, jobs, chunksize=2):
+            for result in pool.map(fn, jobs, chunksize=chunksize):
                 results.append(result)
                 bar.update()
     bar.close()
