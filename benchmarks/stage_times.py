@@ -9,8 +9,15 @@ fails (an ``ERROR`` line) and stages DVC skips keep their last measured time. Be
 the share of the machine's CPU time the hypervisor gave to other guests while the stage ran ("steal",
 from ``/proc/stat``): on a shared virtual machine a stage's minutes grow with it, so a slower stage
 with a high steal share is the host's doing, not the code's. The record (JSON: stage → minutes, CPU
-minutes, steal share and when measured) is machine-local, ``.dvc/tmp/stage_times.json``; ``make bench`` turns it into
-a table of BENCHMARKS.md, so a slower stage shows up as a number in that file's diff.
+minutes, steal share, speed probe and when measured) is machine-local, ``.dvc/tmp/stage_times.json``; ``make bench``
+turns it into a table of BENCHMARKS.md, so a slower stage shows up as a number in that file's diff.
+
+The speed probe: this machine's speed drifts by half within an hour with no steal showing (affordances
+did byte-identical work in 5.9 CPU minutes in one run and 9.1 in the next), so once the run's output
+ends the record times a fixed single-core workload (a pure-Python loop of 10⁷ additions in a
+function, the fastest of three) and stores it beside every stage of the run. It is taken after the
+run, not during it, so it tells the machine's hour rather than each stage's: two runs' minutes
+compare only at like probes.
 """
 
 from __future__ import annotations
@@ -49,6 +56,17 @@ def cpu_counters() -> tuple[float, float, float]:
     return steal / tick, (busy + idle + iowait + steal) / tick, busy / tick
 
 
+def speed_probe(repeats: int = 3) -> float:
+    """Seconds of a pure-Python loop of 10⁷ additions, the fastest of ``repeats``: the machine's single-core speed now."""
+    best = float("inf")
+    for _ in range(repeats):
+        started, total = time.perf_counter(), 0
+        for i in range(10**7):
+            total += i
+        best = min(best, time.perf_counter() - started)
+    return best
+
+
 def stage_minutes(lines: Iterable[str], clock: Callable[[], float] = time.monotonic,
                   echo: Callable[[str], None] | None = None,
                   counters: Callable[[], tuple[float, float, float]] = cpu_counters) -> dict[str, dict]:  # fmt: skip
@@ -80,14 +98,15 @@ def stage_minutes(lines: Iterable[str], clock: Callable[[], float] = time.monoto
     return out
 
 
-def merged(record: dict, stages: dict[str, dict], when: str) -> dict:
-    """The record with the stages that ran replaced by their new times (and steal shares)."""
+def merged(record: dict, stages: dict[str, dict], when: str, probe: float | None = None) -> dict:
+    """The record with the stages that ran replaced by their new times (steal shares, the run's speed probe)."""
     return {**record, **{stage: {"minutes": round(t["minutes"], 2), "cpu_minutes": t.get("cpu_minutes"),
-                                 "steal": t.get("steal"), "measured": when} for stage, t in stages.items()}}  # fmt: skip
+                                 "steal": t.get("steal"), "probe_s": None if probe is None else round(probe, 2),
+                                 "measured": when} for stage, t in stages.items()}}  # fmt: skip
 
 
 def record(path: Path) -> None:
-    """Echo stdin to stdout and add the stages' times to the record at ``path``."""
+    """Echo stdin to stdout and add the stages' times, with the speed probe taken after them, to the record at ``path``."""
 
     def echo(line: str) -> None:
         sys.stdout.write(line)
@@ -98,7 +117,8 @@ def record(path: Path) -> None:
         old = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
         path.parent.mkdir(parents=True, exist_ok=True)
         when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-        path.write_text(json.dumps(merged(old, stages, when), indent=1, sort_keys=True) + "\n", encoding="utf-8")
+        text = json.dumps(merged(old, stages, when, speed_probe()), indent=1, sort_keys=True)
+        path.write_text(text + "\n", encoding="utf-8")
 
 
 def run(path: Path = RECORD) -> dict:
@@ -106,17 +126,18 @@ def run(path: Path = RECORD) -> dict:
     times = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
     order = list(yaml.safe_load((ROOT / "dvc.yaml").read_text(encoding="utf-8"))["stages"])
     rows = [[stage, times[stage]["minutes"], times[stage].get("cpu_minutes"), _percent(times[stage].get("steal")),
-             times[stage]["measured"]]
+             times[stage].get("probe_s"), times[stage]["measured"]]
             for stage in sorted(times, key=lambda s: (order.index(s) if s in order else len(order), s))]  # fmt: skip
     total = sum(t["minutes"] for t in times.values())
     shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
     notes = (f"Sum {total:.1f} minutes over {len(rows)} stages (the budget is 30 on 2 cores). Wall times from "
              f"`make repro` on this machine ({shown}); a stage DVC skipped keeps its last time. Steal: the share "
              f"of CPU time the hypervisor gave other guests during the stage; CPU minutes: the work done on all cores "
-             f"during it, which steal does not inflate (blank: not recorded)."
+             f"during it, which steal does not inflate; probe: the seconds of a pure-Python loop of 10⁷ additions right "
+             f"after the stage's run, larger on a slower hour of this machine (blank: not recorded)."
              if rows else f"No `make repro` recorded on this machine yet ({shown}): run it, then `make bench`.")  # fmt: skip
     return {"title": "Pipeline stage times (the last `make repro` of each stage)",
-            "columns": ["stage", "minutes", "CPU minutes", "CPU steal", "measured"], "rows": rows, "notes": notes}  # fmt: skip
+            "columns": ["stage", "minutes", "CPU minutes", "CPU steal", "probe (s)", "measured"], "rows": rows, "notes": notes}  # fmt: skip
 
 
 def _percent(share: float | None) -> str:
@@ -132,8 +153,8 @@ def main() -> None:
         record(args.record)
     else:
         table = run(args.record)
-        print("".join(f"{s:<20} {m:>6.1f}  {'' if c is None else f'{c:.1f}':>6}  {st:>5}  {w}\n"
-                      for s, m, c, st, w in table["rows"]) + table["notes"])  # fmt: skip
+        print("".join(f"{s:<20} {m:>6.1f}  {'' if c is None else f'{c:.1f}':>6}  {st:>5}  {'' if p is None else p:>5}  {w}\n"
+                      for s, m, c, st, p, w in table["rows"]) + table["notes"])  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -42,11 +42,12 @@ def test_a_stage_whose_lock_entry_is_unchanged_ends_where_the_next_starts_or_at_
 def test_skipped_stages_keep_their_last_time_and_the_table_sums_them(tmp_path):
     old = {"segment": {"minutes": 2.7, "measured": "then"}, "render": {"minutes": 9.0, "measured": "then"}}
     record = tmp_path / "times.json"
-    record.write_text(json.dumps(merged(old, {"render": {"minutes": 0.6, "cpu_minutes": 1.1, "steal": 0.25}}, "now")))
+    new = {"render": {"minutes": 0.6, "cpu_minutes": 1.1, "steal": 0.25}}
+    record.write_text(json.dumps(merged(old, new, "now", probe=0.8372)))
     table = run(record)
     assert table["rows"] == [
-        ["render", 0.6, 1.1, "25 %", "now"],
-        ["segment", 2.7, None, "", "then"],
+        ["render", 0.6, 1.1, "25 %", 0.84, "now"],
+        ["segment", 2.7, None, "", None, "then"],
     ]  # dvc.yaml's order
     assert table["notes"].startswith("Sum 3.3 minutes over 2 stages")
 
@@ -57,7 +58,9 @@ def test_record_echoes_the_output_and_writes_the_record(tmp_path):
     done = subprocess.run([sys.executable, script, "record", "--record", record], input="".join(OUTPUT),
                           capture_output=True, text=True, check=True)  # fmt: skip
     assert done.stdout == "".join(OUTPUT)
-    assert set(json.loads(record.read_text())) == {"render", "features"}
+    written = json.loads(record.read_text())
+    assert set(written) == {"render", "features"}
+    assert written["render"]["probe_s"] == written["features"]["probe_s"] > 0  # one probe, after the run
 
 
 def test_only_replaces_the_benchmarks_own_section_found_by_its_docstring():

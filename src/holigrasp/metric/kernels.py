@@ -17,11 +17,7 @@ spread (one when d = 1), cells of side half the median reach √(max_j d_ij + 1)
 For point i only the cells of the other classes within its reach on both axes are visited: a
 row of cells is one contiguous block of the sorted points. Once the projection separates the
 classes that square holds a small share of the impostors (a window along a single coordinate
-held 60 % of them on the grasp features, where 7–10 % lie within reach). Within a row the
-distances are computed first, then the positions within reach are compacted without a branch
-and only those enter the hinge loop: a data-dependent branch per visited pair (a quarter of
-them within reach on the grasp features) cost more than the compaction; on the tasks stage's
-objectives the kernel takes 0.84 of its earlier time, with bit-identical results. The loops run in a
+held 60 % of them on the grasp features, where 7–10 % lie within reach). The loops run in a
 fixed order, so the result is deterministic; the summation order differs from the reference's,
 so the two agree to rounding, not bit for bit. ``smooth`` selects the smooth hinge (½z² on
 (0, 1), z − ½ above) over [z]₊.
@@ -118,14 +114,10 @@ def _margin_loss_grad(Z, targets, labels, weights, pull, push, smooth, n_classes
             for a in range(d):
                 ZT[a, p] = Z[order[p], a]
         scratch = np.empty(n)
-        near = np.empty(n, np.int64)  # the sorted positions of the impostors within reach of i
-        zi = np.empty(d)
     for i in range(n):
         for s in range(k):
             slope_sum[s] = 0.0
         if push > 0.0:
-            zi[:] = Z[i]
-            reach_i = reach[i]
             hinge_sum = 0.0  # Σ over the impostors within reach and the targets of h: value gains push · w_i · it
             radius = np.sqrt(reach[i]) * (1.0 + 1e-9)  # a hair wide: every pair within reach is visited
             row_lo = _cell(Z[i, first] - radius, low0, size0, cells0)
@@ -140,14 +132,11 @@ def _margin_loss_grad(Z, targets, labels, weights, pull, push, smooth, n_classes
                     start, stop = cell_start[base + col_lo], cell_start[base + col_hi + 1]
                     if stop == start:
                         continue
-                    _distances(ZT, zi, start, stop, scratch)  # vectorisable: contiguous rows of ZT
-                    count = 0
-                    for p in range(start, stop):  # branch-free compaction of the pairs within reach
-                        near[count] = p
-                        count += scratch[p - start] < reach_i
-                    for q in range(count):
-                        p = near[q]
+                    _distances(ZT, Z[i], start, stop, scratch)  # vectorisable: contiguous rows of ZT
+                    for p in range(start, stop):
                         dist = scratch[p - start]
+                        if dist >= reach[i]:
+                            continue
                         pair_slope = 0.0
                         for s in range(k):
                             # branch-free hinge: slope = h'(margin); for the smooth one h = slope · (margin − slope / 2),
@@ -162,13 +151,13 @@ def _margin_loss_grad(Z, targets, labels, weights, pull, push, smooth, n_classes
                             hinge_sum += h
                             slope_sum[s] += slope
                             pair_slope += slope
-                        # a pair whose slopes are all 0 adds g = ±0: the sums stay bit for bit those without it
-                        coef_l = 2.0 * push * weights[i] * pair_slope
-                        imp = order[p]
-                        for a in range(d):
-                            g = coef_l * (zi[a] - ZT[a, p])
-                            grad[i, a] -= g
-                            grad[imp, a] += g
+                        if pair_slope != 0.0:
+                            imp = order[p]
+                            coef_l = 2.0 * push * weights[i] * pair_slope
+                            for a in range(d):
+                                g = coef_l * (Z[i, a] - Z[imp, a])
+                                grad[i, a] -= g
+                                grad[imp, a] += g
             value += push * weights[i] * hinge_sum
         for s in range(k):
             coef_target[s] = 2.0 * (pull + push * slope_sum[s]) * weights[i]
