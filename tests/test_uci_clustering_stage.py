@@ -21,9 +21,19 @@ def stage_args(out, params=TEST_PARAMS):
 
 
 @pytest.fixture(scope="module")
-def staged(tmp_path_factory):
+def two_splits(tmp_path_factory):
+    """The tiny profile with two splits per experiment: the stage runs its jobs in another order than it writes them."""
+    raw = yaml.safe_load(TEST_PARAMS.read_text())
+    raw["uci_clustering"]["splits"] = 2
+    path = tmp_path_factory.mktemp("params") / "params.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+@pytest.fixture(scope="module")
+def staged(tmp_path_factory, two_splits):
     out = tmp_path_factory.mktemp("uci_clustering")
-    run_stage("uci_clustering.py", *stage_args(out))
+    run_stage("uci_clustering.py", *stage_args(out, two_splits))
     return out
 
 
@@ -42,8 +52,14 @@ def test_metrics_name_experiment_latent_dataset_method(staged):
     assert (latent.kind == "point").sum() == 150 and (latent.kind == "inducing").sum() == 6
 
 
-def test_stage_is_deterministic(staged, tmp_path):
-    run_stage("uci_clustering.py", *stage_args(tmp_path))
+def test_rows_come_by_experiment_then_split_though_the_jobs_run_split_by_split(staged):
+    results = pd.read_parquet(staged / "results.parquet")
+    keys = list(zip(results.experiment.map(EXPERIMENTS.index), results.split, strict=True))
+    assert keys == sorted(keys) and len(set(keys)) == 2 * len(EXPERIMENTS)
+
+
+def test_stage_is_deterministic(staged, two_splits, tmp_path):
+    run_stage("uci_clustering.py", *stage_args(tmp_path, two_splits))
     for name in ("uci_clustering.json", "results.parquet", "latent.parquet"):
         assert (tmp_path / name).read_bytes() == (staged / name).read_bytes(), name
 
