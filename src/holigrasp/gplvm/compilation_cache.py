@@ -2,10 +2,10 @@
 
 JAX compiles the GP-LVM's objective and Newton step once per problem shape (training rows,
 inducing points, latent dimension) and keeps the result in the process. The ``uci_clustering``
-stage's two worker processes meet the same shapes, so each compiled all of them: about 55 s of
-XLA compilation per process on the default parameters, a fifth of the stage's CPU time. JAX's
-persistent cache (``jax_compilation_cache_dir``) lets a process load what another compiled
-(the trace and lowering still run, about a fifth of the compilation). The cache lives in a fresh
+stage's two worker processes meet the same shapes, so each compiled all of them: 54 s of tracing,
+lowering and XLA compilation per process on the default parameters (``jax.monitoring``'s
+durations), a fifth of the stage's CPU time. JAX's persistent cache (``jax_compilation_cache_dir``)
+lets a process load what another compiled; the trace and lowering still run (10 of the 54 s). The cache lives in a fresh
 temporary directory for the duration of the ``with`` block and is removed after it, so every
 run starts cold (the stage's time is a cold run's) and nothing outlives the stage. A loaded
 executable is the one the other process compiled: the results are bit for bit those without the
