@@ -840,7 +840,10 @@ stages:
       - src/holigrasp/features/shape.py
       - src/holigrasp/features/stack.py
       - src/holigrasp/features/surface.py
-      - src/holigrasp/gplvm
+      - src/holigrasp/gplvm/__init__.py
+      - src/holigrasp/gplvm/bound.py
+      - src/holigrasp/gplvm/cgplvm.py
+      - src/holigrasp/gplvm/protocol.py
       - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/axis_demonstrator.py
       - src/holigrasp/grasping/demonstrator.py

@@ -80,6 +80,26 @@ def latent_rows(dataset: str, Y: np.ndarray, y: np.ndarray, setting: dict, param
     return rows
 
 
+def split_jobs(params: ClusteringParams) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], list[tuple]]:
+    """(dataset → (Y, y), the jobs): one per dataset, experiment and split, in that order (the rows' order)."""
+    data, jobs = {}, []
+    for dataset in params.datasets:
+        data[dataset] = Y, y = load(dataset)
+        for experiment in EXPERIMENTS:
+            seed = int(rng_for(params.seed, "uci-clustering-splits", dataset, experiment).integers(2**31))
+            sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[experiment], random_state=seed)
+            jobs += [(dataset, experiment, i, Y, y, np.sort(a), np.sort(b), params)
+                     for i, (a, b) in enumerate(sss.split(Y, y))]  # fmt: skip
+    return data, jobs
+
+
+def run_order(jobs: list[tuple]) -> list[int]:
+    """The order the jobs run in: larger datasets first (a short job ends the run), each dataset's experiments
+    split by split in turn. Taken one job per worker at a time, the two workers start on different problem shapes
+    and each loads the other's compilations from the shared cache instead of compiling them again."""
+    return sorted(range(len(jobs)), key=lambda i: (-jobs[i][3].size, jobs[i][2], EXPERIMENTS.index(jobs[i][1])))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -92,21 +112,11 @@ def main() -> None:
     args = parser.parse_args()
 
     params = stage_params(args.params, uci_clustering=ClusteringParams).uci_clustering
-    data, jobs = {}, []
-    for dataset in params.datasets:
-        try:
-            data[dataset] = Y, y = load(dataset)
-        except DatasetError as exc:
-            raise StageError(str(exc)) from exc
-        for experiment in EXPERIMENTS:
-            seed = int(rng_for(params.seed, "uci-clustering-splits", dataset, experiment).integers(2**31))
-            sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[experiment], random_state=seed)
-            jobs += [(dataset, experiment, i, Y, y, np.sort(a), np.sort(b), params)
-                     for i, (a, b) in enumerate(sss.split(Y, y))]  # fmt: skip
-    # Larger datasets first (a short job ends the run), and each dataset's experiments split by split in turn,
-    # one job per worker at a time: the two workers start on different problem shapes and each loads the other's
-    # compilations from the shared cache instead of compiling them again. The rows keep the order of `jobs`.
-    order = sorted(range(len(jobs)), key=lambda i: (-jobs[i][3].size, jobs[i][2], EXPERIMENTS.index(jobs[i][1])))
+    try:
+        data, jobs = split_jobs(params)
+    except DatasetError as exc:
+        raise StageError(str(exc)) from exc
+    order = run_order(jobs)
     try:
         with shared_compilation_cache():
             done = parallel_map(evaluate_job, [jobs[i] for i in order], params.workers, "uci clustering",
