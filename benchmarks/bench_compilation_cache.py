@@ -24,7 +24,7 @@ from timing import conditions, interleaved, ratio, spread
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "stages"))
 
-from uci_clustering import evaluate_job, run_order, split_jobs  # noqa: E402
+from uci_clustering import clustering_jobs, evaluate_job, run_order  # noqa: E402
 
 JOBS = 4
 PEER, OURS = "each worker compiles alone (peer)", "shared compilation cache (the stage)"
@@ -32,7 +32,7 @@ PEER, OURS = "each worker compiles alone (peer)", "shared compilation cache (the
 
 def run() -> dict:
     params = load_params(ROOT / "params.yaml").uci_clustering
-    _, jobs = split_jobs(params)
+    _, jobs = clustering_jobs(params)
     chosen = [jobs[i] for i in run_order(jobs)[:JOBS]]
     rows: dict[str, list] = {}
 

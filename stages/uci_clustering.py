@@ -80,7 +80,7 @@ def latent_rows(dataset: str, Y: np.ndarray, y: np.ndarray, setting: dict, param
     return rows
 
 
-def split_jobs(params: ClusteringParams) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], list[tuple]]:
+def clustering_jobs(params: ClusteringParams) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], list[tuple]]:
     """(dataset → (Y, y), the jobs): one per dataset, experiment and split, in that order (the rows' order)."""
     data, jobs = {}, []
     for dataset in params.datasets:
@@ -113,7 +113,7 @@ def main() -> None:
 
     params = stage_params(args.params, uci_clustering=ClusteringParams).uci_clustering
     try:
-        data, jobs = split_jobs(params)
+        data, jobs = clustering_jobs(params)
     except DatasetError as exc:
         raise StageError(str(exc)) from exc
     order = run_order(jobs)

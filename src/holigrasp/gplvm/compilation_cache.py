@@ -5,9 +5,10 @@ inducing points, latent dimension) and keeps the result in the process. The ``uc
 stage's two worker processes meet the same shapes, so each compiled all of them: 54 s of tracing,
 lowering and XLA compilation per process on the default parameters (``jax.monitoring``'s
 durations), a fifth of the stage's CPU time. JAX's persistent cache (``jax_compilation_cache_dir``)
-lets a process load what another compiled; the trace and lowering still run (10 of the 54 s). The cache lives in a fresh
-temporary directory for the duration of the ``with`` block and is removed after it, so every
-run starts cold (the stage's time is a cold run's) and nothing outlives the stage. A loaded
+lets a process load what another compiled; the trace and lowering still run (10 of the 54 s).
+The cache lives in a fresh temporary directory for the duration of the ``with`` block and is
+removed after it, so every run starts cold (the stage's time is a cold run's) and nothing
+outlives the stage. A loaded
 executable is the one the other process compiled: the results are bit for bit those without the
 cache (checked on a split of each dataset and experiment).
 
