@@ -14,6 +14,7 @@ from holigrasp.grasping.prototypes import (
     detry_route,
     dissimilarity_kernel,
     kde_inner_product,
+    nearest_to_centres,
     pose_set,
     similarity,
     similarity_matrix,
@@ -91,3 +92,15 @@ def test_both_routes_separate_blocks_from_cylinders():
     labels, _, prototypes = cgplvm_route(K, 2, CgplvmSettings(dims=10, inducing_per_cluster=3, beta=1.0,
                                                              n_restarts=1, max_iter=200), seed=0)  # fmt: skip
     assert adjusted_mutual_info_score(truth, labels) > 0.9 and sorted(truth[prototypes]) == [0, 1]
+
+
+def test_a_member_equally_far_from_its_centre_as_another_loses_to_the_earlier_whatever_the_last_bits():
+    """A two-member cluster's mean is equidistant from both: 1e-15 of noise either way must not change the pick."""
+    labels = np.array([0, 1, 1, 0, 0])
+    far = np.array([[0.0, 0.0], [0.3, 0.5], [0.9, 0.1], [5.0, 5.0], [4.0, 4.0]])
+    for nudge in (-1e-15, 0.0, 1e-15):
+        points = far.copy()
+        points[1, 0] += nudge
+        picks = nearest_to_centres(points, labels)
+        assert picks.tolist() == [4, 1]  # cluster 0: [4, 4] is nearest its mean [3, 3]; cluster 1: a tie, the earlier
+    assert nearest_to_centres(far, labels, centres=np.array([[0.0, 0.0], [0.9, 0.12]])).tolist() == [0, 2]

@@ -124,13 +124,23 @@ def dissimilarity_kernel(similarities: np.ndarray, power: float, sigma_k: float)
     return np.exp(-((1.0 - similarities) ** power) / sigma_k)
 
 
-def nearest_to_centres(points: np.ndarray, labels: np.ndarray, centres: np.ndarray | None = None) -> np.ndarray:
-    """Per cluster (in label order), the index of the member nearest its centre (default: the members' mean)."""
+def nearest_to_centres(points: np.ndarray, labels: np.ndarray, centres: np.ndarray | None = None,
+                       rtol: float = 1e-9) -> np.ndarray:  # fmt: skip
+    """Per cluster (in label order), the index of the member nearest its centre (default: the members' mean).
+
+    Members within ``rtol`` × (the cluster's largest distance) of the nearest are tied, and the earliest wins: the
+    mean of a two-member cluster is equally far from both, and which one rounding puts nearer follows the last bits
+    of the embedding, which differed by 1e-15 between two runs of the prototypes stage under a parallel test run
+    (the cause unproven; alone the stage repeats itself byte for byte) — a bare argmin picked one member in one run
+    and the other in the next.
+    """
     out = []
     for c in np.unique(labels):
         members = np.flatnonzero(labels == c)
         centre = points[members].mean(0) if centres is None else centres[c]
-        out.append(int(members[np.argmin(np.linalg.norm(points[members] - centre, axis=1))]))
+        distance = np.linalg.norm(points[members] - centre, axis=1)
+        tied = distance <= distance.min() + rtol * distance.max()
+        out.append(int(members[np.flatnonzero(tied)[0]]))
     return np.array(out, dtype=int)
 
 
