@@ -37,8 +37,10 @@ $(STAMP): pyproject.toml Makefile | system-libs
 repro: system-libs $(STAMP)
 	set -o pipefail; dvc repro 2>&1 | $(PY) benchmarks/stage_times.py record
 
+# One pytest worker per core (pytest-xdist), a test file's tests on one worker so that its module fixtures are
+# built once; the session fixtures (the tiny dataset's stages) are built by each worker that needs them.
 test: system-libs $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 
 bench: system-libs $(STAMP)
 	$(PY) benchmarks/run.py --out BENCHMARKS.md
