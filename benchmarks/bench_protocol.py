@@ -96,7 +96,9 @@ def run() -> dict:
 
     svms = {"ours": lambda: SquaredHingeSVC().fit(X, y),
             "primal": lambda: LinearSVC(dual=False, tol=1e-6, max_iter=10000).fit(X, y),
-            "dual": lambda: LinearSVC(dual=True, tol=1e-6, max_iter=10000).fit(X, y)}  # fmt: skip
+            # seeded: liblinear's dual coordinate descent visits the samples in a random order, so an unseeded peer
+            # did different work in every fit (4.2 then 3.4 s a run apart, objective 45.5214 then 45.5151)
+            "dual": lambda: LinearSVC(dual=True, tol=1e-6, max_iter=10000, random_state=0).fit(X, y)}  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         times = interleaved(svms, repeats=5)
