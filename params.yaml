@@ -163,7 +163,7 @@ tasks:
   workers: 2                # processes over (task, split); the output does not depend on it
   modes: [random, instance, category]  # random 70/30 over grasps (thesis); holding out object instances; categories
   splits: 25                # train/test splits per task at random (thesis: 25)
-  held_out_splits: 10       # splits per task holding out instances / categories (not in the thesis; 10 for time)
+  held_out_splits: 5        # splits per task holding out instances / categories (not in the thesis; 5 for time: splits 0-4 of 10 gave means within 0.01, std 0.02-0.04)
   test_size: 0.3
   cv_folds: 5               # cross-validation inside each training part (thesis: 5)
   k: 3                      # target neighbours and kNN neighbours (thesis: 3)
