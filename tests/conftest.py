@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import os
 import shutil
 import subprocess
@@ -12,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from filelock import FileLock
 
 from holigrasp.catalogue.catalogue import DEFAULT_CATALOGUE, load_catalogue
 from holigrasp.params import load_params
@@ -20,6 +22,14 @@ ROOT = Path(__file__).resolve().parents[1]
 # Prefect (pipelines/): a private home for its settings and database, no analytics
 os.environ.setdefault("PREFECT_HOME", tempfile.mkdtemp(prefix="holigrasp-prefect-"))
 os.environ["PREFECT_SERVER_ANALYTICS_ENABLED"] = "false"
+# JAX (CGPLVM): one persistent compilation cache for every process of the run, pytest-xdist's workers and the stage
+# commands alike, so that each problem shape of the tiny profile compiles once (the uci_clustering stage on it: 58
+# CPU s cold, 29 with the cache warm, the same bytes out). Set before JAX is imported; the settings are those of
+# holigrasp.gplvm.compilation_cache. The process that made the folder (xdist's controller) removes it at exit.
+if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
+    os.environ.update(JAX_COMPILATION_CACHE_DIR=tempfile.mkdtemp(prefix="holigrasp-test-jax-cache-"),
+                      JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS="0", JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES="0")  # fmt: skip
+    atexit.register(shutil.rmtree, os.environ["JAX_COMPILATION_CACHE_DIR"], ignore_errors=True)
 TEST_PARAMS = ROOT / "params.test.yaml"
 
 
@@ -57,6 +67,60 @@ def scratch_project(work: Path) -> Path:
     return work
 
 
+def shared_output(tmp_path_factory, name: str, build) -> Path:
+    """``name``'s folder, filled by ``build(folder)`` once for all pytest-xdist workers of this run.
+
+    Each xdist worker is a session of its own, so a session fixture is built once per worker: the tiny chain of
+    stages (about 90 s on one core) once on each core. The first worker to ask builds it under a file lock in the
+    run's shared temporary root (xdist's documented pattern); the others wait for it and read it, as the fixtures'
+    users do, without writing. A failed build leaves no marker, so the next worker to ask builds again.
+    """
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent
+    out, built = root / f"shared-{name}", root / f"shared-{name}.built"
+    with FileLock(root / f"shared-{name}.lock"):
+        if not built.exists():
+            shutil.rmtree(out, ignore_errors=True)
+            out.mkdir()
+            build(out)
+            built.touch()
+    return out
+
+
+def dvc_command(cwd: Path, *args: str) -> str:
+    """``dvc <args>`` in ``cwd`` with this interpreter's DVC; its stdout, or an AssertionError with its output."""
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "DVC_NO_ANALYTICS": "1"}  # fmt: skip
+    result = subprocess.run([sys.executable, "-m", "dvc", *args], cwd=cwd, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return result.stdout
+
+
+@pytest.fixture(scope="session")
+def dvc_project(tmp_path_factory) -> Path:
+    """A scratch Git + DVC project (:func:`scratch_project`) after ``dvc repro features`` (render → segment →
+    features, the stages the tiny data feeds), committed. Read-only: tests that change it work on a
+    :func:`copy_of_project`."""
+
+    def build(out: Path) -> None:
+        work = scratch_project(out / "project")
+        subprocess.run(["git", "init", "-q"], cwd=work, check=True)
+        for key, value in (("user.name", "holigrasp CI"), ("user.email", "ci@holigrasp.invalid")):
+            subprocess.run(["git", "config", key, value], cwd=work, check=True)
+        dvc_command(work, "init", "-q")
+        dvc_command(work, "repro", "features")
+        subprocess.run(["git", "add", "-A"], cwd=work, check=True)
+        subprocess.run(["git", "commit", "-q", "-m", "tiny run"], cwd=work, check=True)
+
+    return shared_output(tmp_path_factory, "dvc_project", build) / "project"
+
+
+def copy_of_project(project: Path, to: Path) -> Path:
+    """A copy of ``project`` at ``to`` (its Git history, DVC cache and outputs; DVC's temporary state left behind)."""
+    return Path(shutil.copytree(project, to, symlinks=True, ignore=lambda d, _: ["tmp"] if d.endswith(".dvc") else []))
+
+
 def render_args(params_path: Path, out: Path) -> list[str | Path]:
     return [
         "--params", params_path, "--catalogue", DEFAULT_CATALOGUE,
@@ -68,9 +132,11 @@ def render_args(params_path: Path, out: Path) -> list[str | Path]:
 @pytest.fixture(scope="session")
 def rendered(tmp_path_factory) -> Path:
     """The tiny simulated dataset, rendered once by the ``render`` stage command."""
-    out = tmp_path_factory.mktemp("raw")
-    run_stage("render.py", *render_args(TEST_PARAMS, out))
-    return out
+
+    def build(out: Path) -> None:
+        run_stage("render.py", *render_args(TEST_PARAMS, out))
+
+    return shared_output(tmp_path_factory, "raw", build)
 
 
 def segment_args(params_path: Path, raw: Path, out: Path) -> list[str | Path]:
@@ -92,16 +158,18 @@ def features_args(params_path: Path, raw: Path, interim: Path, out: Path) -> lis
 
 @pytest.fixture(scope="session")
 def segmented(rendered, tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("interim")
-    run_stage("segment.py", *segment_args(TEST_PARAMS, rendered, out))
-    return out
+    def build(out: Path) -> None:
+        run_stage("segment.py", *segment_args(TEST_PARAMS, rendered, out))
+
+    return shared_output(tmp_path_factory, "interim", build)
 
 
 @pytest.fixture(scope="session")
 def featurised(rendered, segmented, tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("features")
-    run_stage("features.py", *features_args(TEST_PARAMS, rendered, segmented, out))
-    return out
+    def build(out: Path) -> None:
+        run_stage("features.py", *features_args(TEST_PARAMS, rendered, segmented, out))
+
+    return shared_output(tmp_path_factory, "features", build)
 
 
 def demonstrate_args(params_path: Path, raw: Path, interim: Path, out: Path) -> list[str | Path]:
@@ -115,9 +183,11 @@ def demonstrate_args(params_path: Path, raw: Path, interim: Path, out: Path) -> 
 @pytest.fixture(scope="session")
 def demonstrated(rendered, segmented, tmp_path_factory) -> Path:
     """The simulated demonstrations on the tiny dataset (``demonstrate`` stage)."""
-    out = tmp_path_factory.mktemp("demos")
-    run_stage("demonstrate.py", *demonstrate_args(TEST_PARAMS, rendered, segmented, out))
-    return out
+
+    def build(out: Path) -> None:
+        run_stage("demonstrate.py", *demonstrate_args(TEST_PARAMS, rendered, segmented, out))
+
+    return shared_output(tmp_path_factory, "demos", build)
 
 
 def grasp_features_args(params_path: Path, raw: Path, interim: Path, features: Path, demos: Path,
@@ -133,11 +203,13 @@ def grasp_features_args(params_path: Path, raw: Path, interim: Path, features: P
 @pytest.fixture(scope="session")
 def grasp_featurised(rendered, segmented, featurised, demonstrated, tmp_path_factory) -> Path:
     """The grasp features of the tiny demonstrations (``grasp_features`` stage)."""
-    out = tmp_path_factory.mktemp("grasp_features")
-    run_stage(
-        "grasp_features.py", *grasp_features_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated, out)
-    )
-    return out
+
+    def build(out: Path) -> None:
+        run_stage(
+            "grasp_features.py", *grasp_features_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated, out)
+        )
+
+    return shared_output(tmp_path_factory, "grasp_features", build)
 
 
 def planning_args(params_path: Path, raw: Path, interim: Path, features: Path, demos: Path, grasp_features: Path,
@@ -169,19 +241,23 @@ def random_task_transforms(grasp_features: Path, path: Path, drop: str | None = 
 @pytest.fixture(scope="session")
 def grasp_planned(rendered, segmented, featurised, demonstrated, grasp_featurised, tmp_path_factory) -> Path:
     """The ``grasp_planning`` stage on the tiny dataset with random task transforms."""
-    out = tmp_path_factory.mktemp("planning")
-    transforms = random_task_transforms(grasp_featurised, out / "transforms.npz")
-    run_stage("grasp_planning.py", *planning_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated,
-                                                  grasp_featurised, transforms, out))  # fmt: skip
-    return out
+
+    def build(out: Path) -> None:
+        transforms = random_task_transforms(grasp_featurised, out / "transforms.npz")
+        run_stage("grasp_planning.py", *planning_args(TEST_PARAMS, rendered, segmented, featurised, demonstrated,
+                                                      grasp_featurised, transforms, out))  # fmt: skip
+
+    return shared_output(tmp_path_factory, "planning", build)
 
 
 @pytest.fixture(scope="session")
 def prototyped(rendered, segmented, demonstrated, grasp_planned, tmp_path_factory) -> Path:
     """The ``prototypes`` stage on the tiny dataset."""
-    out = tmp_path_factory.mktemp("prototypes")
-    run_stage("prototypes.py", *prototypes_args(rendered, segmented, demonstrated, grasp_planned, out))
-    return out
+
+    def build(out: Path) -> None:
+        run_stage("prototypes.py", *prototypes_args(rendered, segmented, demonstrated, grasp_planned, out))
+
+    return shared_output(tmp_path_factory, "prototypes", build)
 
 
 def prototypes_args(rendered: Path, segmented: Path, demonstrated: Path, planned: Path, out: Path) -> list[str | Path]:
@@ -209,11 +285,13 @@ def scene_profile(path, **transfer_changes):
 @pytest.fixture(scope="session")
 def scene(tmp_path_factory):
     """Three main-axis objects standing on the table, rendered and segmented."""
-    out = tmp_path_factory.mktemp("transfer_scene")
-    params = scene_profile(out / "params.yaml")
-    run_stage("render.py", *render_args(params, out))
-    run_stage("segment.py", *segment_args(params, out, out))
-    return out
+
+    def build(out: Path) -> None:
+        params = scene_profile(out / "params.yaml")
+        run_stage("render.py", *render_args(params, out))
+        run_stage("segment.py", *segment_args(params, out, out))
+
+    return shared_output(tmp_path_factory, "transfer_scene", build)
 
 
 def transfer_args(scene, prototypes, out, params=None):
@@ -226,6 +304,8 @@ def transfer_args(scene, prototypes, out, params=None):
 @pytest.fixture(scope="session")
 def transferred(scene, prototyped, tmp_path_factory):
     """The ``transfer`` stage on the scene with the tiny profile's prototypes."""
-    out = tmp_path_factory.mktemp("transferred")
-    run_stage("transfer.py", *transfer_args(scene, prototyped, out))
-    return out
+
+    def build(out: Path) -> None:
+        run_stage("transfer.py", *transfer_args(scene, prototyped, out))
+
+    return shared_output(tmp_path_factory, "transferred", build)

@@ -20,7 +20,7 @@ import yaml
 
 from holigrasp.retraining.dvc_runs import dvc
 
-from conftest import ROOT, scratch_project
+from conftest import ROOT, copy_of_project
 from recordings import recording
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
@@ -37,22 +37,16 @@ def digest(folder: Path) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def project(tmp_path_factory) -> Path:
-    """A Git + DVC copy of the project, its dvc.yaml cut to render → segment → features, reproduced and committed."""
-    work = tmp_path_factory.mktemp("retrain") / "project"
-    scratch_project(work)
+def project(dvc_project, tmp_path_factory) -> Path:
+    """A copy of the session's Git + DVC project with its dvc.yaml cut to render → segment → features, committed."""
+    work = copy_of_project(dvc_project, tmp_path_factory.mktemp("retrain") / "project")
     pipeline = yaml.safe_load((ROOT / "dvc.yaml").read_text())  # the tiny data feeds these three stages only
     pipeline["stages"] = {name: pipeline["stages"][name] for name in ("render", "segment", "features")}
     (work / "dvc.yaml").write_text(yaml.safe_dump(pipeline, sort_keys=False))
     (work / ".gitignore").write_text("/data/inbox\n/data/quarantine\n/data/retrain\n")
-    git(work, "init", "-q")
-    git(work, "config", "user.email", "ci@holigrasp.invalid")
-    git(work, "config", "user.name", "holigrasp CI")
-    for args in (("init", "-q"), ("repro", "features")):
-        result = dvc(work, *args)
-        assert result.returncode == 0, result.stdout + result.stderr
     git(work, "add", "-A")
     git(work, "commit", "-qm", "tiny pipeline")
+    assert "up to date" in dvc(work, "status").stdout
     return work
 
 
