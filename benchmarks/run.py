@@ -2,6 +2,9 @@
 
 Usage: ``python benchmarks/run.py --out BENCHMARKS.md`` (``make bench``); ``--only bench_transfer stage_times``
 runs just those and replaces their sections of the existing file (found by their docstring's first line).
+The file ends with the repeatability section: each run-by-run ratio of the benchmarks just run against
+the same ratio in the file as it was before (compare_runs.py), so that two consecutive runs say whether
+they agree.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import bench_segment  # noqa: E402
 import bench_transfer  # noqa: E402
 import bench_uci  # noqa: E402
 import stage_times  # noqa: E402
+from compare_runs import with_agreement  # noqa: E402
 
 import bench_render  # noqa: E402
 
@@ -71,13 +75,17 @@ def section(bench) -> list[str]:
     return lines + ["", result["notes"], ""]
 
 
+def marker(bench) -> str:
+    """The line that finds ``bench``'s section in BENCHMARKS.md: its docstring's first line."""
+    return (bench.__doc__ or "").strip().splitlines()[0]
+
+
 def spliced(text: str, bench, lines: list[str]) -> str:
     """``text`` (a BENCHMARKS.md) with ``bench``'s section replaced by ``lines``, or appended if it has none."""
     head, *sections = text.split("\n## ")
-    marker = (bench.__doc__ or "").strip().splitlines()[0]
     new = "\n".join(lines).removeprefix("## ").rstrip("\n") + "\n"
     for i, part in enumerate(sections):
-        if marker in part:
+        if marker(bench) in part:
             sections[i] = new
             break
     else:
@@ -91,13 +99,15 @@ def main() -> None:
     parser.add_argument("--only", nargs="+", choices=[b.__name__ for b in BENCHMARKS], metavar="BENCH",
                         help="run only these benchmark modules and replace their sections of --out")  # fmt: skip
     args = parser.parse_args()
+    previous = args.out.read_text(encoding="utf-8") if args.out.is_file() else None
     if args.only:
         if not args.out.is_file():
             parser.error(f"--only replaces sections of an existing {args.out}; run without --only first")
         text = args.out.read_text(encoding="utf-8")
-        for bench in (b for b in BENCHMARKS if b.__name__ in args.only):
+        chosen = [b for b in BENCHMARKS if b.__name__ in args.only]
+        for bench in chosen:
             text = spliced(text, bench, section(bench))
-        args.out.write_text(text, encoding="utf-8")
+        args.out.write_text(with_agreement(text, previous, [marker(b) for b in chosen]), encoding="utf-8")
         return
     lines = [
         "# Benchmarks",
@@ -109,7 +119,8 @@ def main() -> None:
     ]
     for bench in BENCHMARKS:
         lines += section(bench)
-    args.out.write_text("\n".join(lines), encoding="utf-8")
+    text = "\n".join(lines)
+    args.out.write_text(with_agreement(text, previous, [marker(b) for b in BENCHMARKS]), encoding="utf-8")
 
 
 if __name__ == "__main__":

@@ -4,10 +4,16 @@ Each contender runs ``repeats`` times after ``warmup`` untimed runs, in turn wit
 (A B A B …), so a slow spell of the machine hits every contender alike; the ratio of two
 contenders is taken run by run (the i-th A over the i-th B) and summarised by its median and
 min–max. A ratio whose min–max straddles 1 is a tie, not a win.
+
+A contender of a few milliseconds is timed as timeit's ``autorange`` does: each timing is the
+mean of as many calls as fill ``min_seconds`` (their number taken from the last warm-up call), since
+one call that short measures the scheduler as much as the code. Without a warm-up (a cold run is
+the point) every timing is one call.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable
@@ -17,19 +23,23 @@ from threadpoolctl import threadpool_info, threadpool_limits
 
 
 def interleaved(
-    contenders: dict[str, Callable[[], object]], repeats: int = 5, warmup: int = 1
+    contenders: dict[str, Callable[[], object]], repeats: int = 5, warmup: int = 1, min_seconds: float = 0.2
 ) -> dict[str, list[float]]:
-    """Seconds per run of each contender, the contenders taking turns; BLAS / OpenMP pinned to one thread."""
+    """Seconds per call of each contender, the contenders taking turns; BLAS / OpenMP pinned to one thread."""
     with threadpool_limits(1):
+        calls = dict.fromkeys(contenders, 1)
         for _ in range(warmup):
-            for fn in contenders.values():
+            for name, fn in contenders.items():
+                start = time.perf_counter()
                 fn()
+                calls[name] = max(1, math.ceil(min_seconds / max(time.perf_counter() - start, 1e-9)))
         times: dict[str, list[float]] = {name: [] for name in contenders}
         for _ in range(repeats):
             for name, fn in contenders.items():
                 start = time.perf_counter()
-                fn()
-                times[name].append(time.perf_counter() - start)
+                for _ in range(calls[name]):
+                    fn()
+                times[name].append((time.perf_counter() - start) / calls[name])
     return times
 
 
