@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import os
 
 import numpy as np
 import pytest
@@ -40,7 +41,9 @@ def test_dask_local_cluster_gives_the_local_results_in_order():
     expected = [seeded_draw(j) for j in jobs]
     assert parallel_map(seeded_draw, jobs, 2, "local", progress=False) == expected
     assert parallel_map(seeded_draw, jobs, 2, "one at a time", progress=False, chunksize=1) == expected
+    environment = dict(os.environ)
     assert parallel_map(seeded_draw, jobs, 2, "dask", progress=False, scheduler="local") == expected
+    assert dict(os.environ) == environment  # a LocalCluster sets OPENBLAS_NUM_THREADS=1 etc. in its caller's
 
 
 @pytest.mark.unit

@@ -57,9 +57,17 @@ def configure(settings: ParallelParams) -> None:
 
 
 def _dask_map(fn: Callable[[T], R], jobs: list[T], workers: int, scheduler: str, bar: tqdm) -> list[R]:
-    """``fn`` over ``jobs`` on a Dask cluster (a ``LocalCluster`` of ``workers`` when ``scheduler`` is ``local``)."""
+    """``fn`` over ``jobs`` on a Dask cluster (a ``LocalCluster`` of ``workers`` when ``scheduler`` is ``local``).
+
+    The caller's environment is restored afterwards: a ``LocalCluster`` leaves ``OMP_NUM_THREADS``,
+    ``OPENBLAS_NUM_THREADS`` and ``MKL_NUM_THREADS`` = 1 in it (Dask's ``distributed.nanny.pre-spawn-environ``),
+    so every process started later ran one BLAS thread. Seen in the tests: a stage command run after the
+    Dask test ran single-threaded, and the prototypes stage's similarity matrix differed from a two-thread
+    run's in the last bits (2e-15, 2e-9 after the CGPLVM's fit).
+    """
     from distributed import Client, LocalCluster, as_completed
 
+    environment = dict(os.environ)
     cluster = None
     if scheduler == "local":
         cluster = LocalCluster(n_workers=max(workers, 1), threads_per_worker=1, processes=True,
@@ -74,6 +82,8 @@ def _dask_map(fn: Callable[[T], R], jobs: list[T], workers: int, scheduler: str,
     finally:
         if cluster is not None:
             cluster.close()
+        os.environ.clear()
+        os.environ.update(environment)
 
 
 def parallel_map(fn: Callable[[T], R], jobs: Iterable[T], workers: int, desc: str, progress: bool = True,
