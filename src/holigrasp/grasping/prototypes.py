@@ -130,9 +130,9 @@ def nearest_to_centres(points: np.ndarray, labels: np.ndarray, centres: np.ndarr
 
     Members within ``rtol`` × (the cluster's largest distance) of the nearest are tied, and the earliest wins: the
     mean of a two-member cluster is equally far from both, and which one rounding puts nearer follows the last bits
-    of the embedding, which differed by 1e-15 between two runs of the prototypes stage under a parallel test run
-    (the cause unproven; alone the stage repeats itself byte for byte) — a bare argmin picked one member in one run
-    and the other in the next.
+    of the embedding, which differed by 1e-15 between two runs of the prototypes stage in a parallel test run (one
+    ran one BLAS thread, after a Dask LocalCluster had left OPENBLAS_NUM_THREADS=1 in its test worker's environment,
+    since fixed in :mod:`holigrasp.parallel`) — a bare argmin picked one member in one run and the other in the next.
     """
     out = []
     for c in np.unique(labels):
