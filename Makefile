@@ -38,7 +38,7 @@ repro: system-libs $(STAMP)
 	set -o pipefail; dvc repro 2>&1 | $(PY) benchmarks/stage_times.py record
 
 # One pytest worker per core (pytest-xdist), a test file's tests on one worker so that its module fixtures are
-# built once; the session fixtures (the tiny dataset's stages) are built by each worker that needs them.
+# built once; the session fixtures (the tiny dataset's stages) are built once for all workers (tests/conftest.py).
 test: system-libs $(STAMP)
 	$(PY) -m pytest -q -n auto --dist loadfile
 

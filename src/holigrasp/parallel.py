@@ -62,8 +62,8 @@ def _dask_map(fn: Callable[[T], R], jobs: list[T], workers: int, scheduler: str,
     The caller's environment is restored afterwards: a ``LocalCluster`` leaves ``OMP_NUM_THREADS``,
     ``OPENBLAS_NUM_THREADS`` and ``MKL_NUM_THREADS`` = 1 in it (Dask's ``distributed.nanny.pre-spawn-environ``),
     so every process started later ran one BLAS thread. Seen in the tests: a stage command run after the
-    Dask test ran single-threaded, and the prototypes stage's similarity matrix differed from a two-thread
-    run's in the last bits (2e-15, 2e-9 after the CGPLVM's fit).
+    Dask test ran single-threaded, and the prototypes stage's latent points differed from a two-thread run's
+    in the last bits (2e-15 in the kernel PCA, 2e-9 after the CGPLVM's fit).
     """
     from distributed import Client, LocalCluster, as_completed
 
