@@ -59,15 +59,22 @@ AGREEMENT = "Repeatability: this run's ratios against the previous run's"
 
 
 def with_agreement(text: str, previous: str | None, rerun: list[str]) -> str:
-    """``text`` with its repeatability section: the ratios of the ``rerun`` sections against ``previous``."""
+    """``text`` with its repeatability section: the ratios of the ``rerun`` sections against ``previous``.
+
+    When the sections rerun hold no run-by-run ratio (a table of quality figures), ``text`` keeps the
+    section it already has: the comparison of the last run that had ratios to compare still stands.
+    """
     head, *sections = text.split("\n## ")
     sections = [s for s in sections if not s.startswith(AGREEMENT)]
-    text = "\n## ".join([head, *sections]).rstrip("\n") + "\n"
+    bare = "\n## ".join([head, *sections]).rstrip("\n") + "\n"
     if previous is None:
-        return text
+        return bare
     titles = {s.split("\n", 1)[0] for s in sections if any(m in s for m in rerun)}
-    old, new = ({k: v for k, v in ratios(t).items() if k[0] in titles} for t in (previous, text))
+    old, new = ({k: v for k, v in ratios(t).items() if k[0] in titles} for t in (previous, bare))
     rows = agreement(old, new)
+    if not rows:
+        return text
+    text = bare
     lines = ["", f"## {AGREEMENT}", "",
              "Each run-by-run ratio of the benchmarks run this time against the same ratio in BENCHMARKS.md as it "
              "was before this run (benchmarks/compare_runs.py): the two runs agree on a ratio when each median "

@@ -71,3 +71,15 @@ def test_the_repeatability_section_compares_only_the_benchmarks_run_again_and_re
     twice = with_agreement(once, once, rerun=["The building blocks."])
     assert twice.count(f"## {AGREEMENT}") == 1 and "3 of 3 ratios agree." in twice
     assert with_agreement(text, None, rerun=["The building blocks."]) == text
+
+
+def test_a_rerun_without_ratios_keeps_the_last_repeatability_section():
+    previous = benchmarks("34.8 (23.3–37.2)", "5.06 (4.99–5.32)")
+    compared = with_agreement(benchmarks("30 (25–36)", "5.4 (5.3–5.5)"), previous, rerun=["The building blocks."])
+    quality = compared.replace(
+        "## Another benchmark",
+        "## Quality\n\nA table of quality figures.\n\n"
+        "| what | AMI |\n|---|---|\n| CGPLVM | 0.66 |\n\n## Another benchmark",
+    )
+    assert with_agreement(quality, compared, rerun=["A table of quality figures."]) == quality
+    assert "2 of 3 ratios agree." in quality
