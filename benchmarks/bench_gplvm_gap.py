@@ -7,7 +7,8 @@ eq. 61 on the training labels plus the predicted test labels, as Table 0.7 does.
 the CGPLVM setting the stage chose most often before these measurements (since then it fits one
 inducing point per cluster and cross-validates standardisation); each row below changes one
 thing: the prior strength β, the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
-standardisation, the latent dimension, and how a model's clusters are read out — through the
+standardisation, the latent dimension, the latent prior p(X) (eq. 36: none, or N(0, α⁻¹ I)), the kernel's
+starting noise and lengthscale (the kernel itself is the ARD RBF throughout), and how a model's clusters are read out — through the
 inducing points (ours) or by k-means on the latent points (as a GPy user would, and as the
 thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the
 reference the thesis's numbers agree with. Quality, not speed: one run, the time of each row beside it.
@@ -34,7 +35,7 @@ from holigrasp.seeding import rng_for
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = "labelled_30_70"
 BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
-        "latent": 2, "readout": "inducing"}  # fmt: skip
+        "latent": 2, "readout": "inducing", "latent_precision": 0.0, "init_noise": 0.1, "init_lengthscale": 1.0}  # fmt: skip
 VARIANTS = [
     ("CGPLVM as the stage fitted it before (β = 1, 2 inducing points per cluster, standardised)", {}),
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
@@ -58,6 +59,14 @@ VARIANTS = [
         {"beta": 0.0, "inducing": 1, "standardise": False},
     ),
     ("latent dimension 3", {"latent": 3}),
+    ("latent prior p(X) = N(0, I) (α = 1)", {"latent_precision": 1.0}),
+    ("latent prior N(0, I), 1 inducing point per cluster", {"latent_precision": 1.0, "inducing": 1}),
+    ("latent prior N(0, 0.1 I) (α = 10)", {"latent_precision": 10.0}),
+    ("noise starts at σ² = s² (GPy's start on standardised data)", {"init_noise": 1.0}),
+    ("noise starts at σ² = s², 1 inducing point per cluster", {"init_noise": 1.0, "inducing": 1}),
+    ("noise starts at σ² = 0.01 s²", {"init_noise": 0.01}),
+    ("lengthscale starts at ℓ = 0.3", {"init_lengthscale": 0.3}),
+    ("lengthscale starts at ℓ = 3", {"init_lengthscale": 3.0}),
 ]
 
 
@@ -71,8 +80,9 @@ def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
         labels, predicted = model.labels_, model.predict(Ys)
     else:
         model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"] * k, beta=setting["beta"],
-                       n_restarts=setting["n_restarts"], linkage=setting["linkage"], init=setting["init"],
-                       random_state=seed).fit(Yt)  # fmt: skip
+                       latent_precision=setting["latent_precision"], n_restarts=setting["n_restarts"],
+                       linkage=setting["linkage"], init=setting["init"], init_noise=setting["init_noise"],
+                       init_lengthscale=setting["init_lengthscale"], random_state=seed).fit(Yt)  # fmt: skip
         if setting["readout"] == "kmeans":
             means = KMeans(k, n_init=10, random_state=seed).fit(model.latent_)
             labels, predicted = means.labels_, means.predict(model.transform(Ys))

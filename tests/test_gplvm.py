@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.optimize import minimize
+from scipy.stats import multivariate_normal
 from sklearn.metrics import adjusted_mutual_info_score
 
 import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
-from holigrasp.gplvm.bound import clustering_log_prior, off_diagonal_sum, rbf, titsias_bound
+from holigrasp.gplvm.bound import clustering_log_prior, latent_log_prior, off_diagonal_sum, rbf, titsias_bound
 from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_objective, _Layout, merge_inducing, stable_cholesky
 
 pytestmark = pytest.mark.unit
@@ -21,17 +22,18 @@ def blobs(seed=0, per=25, dim=5):
     return centres[y] + rng.normal(0, 0.5, size=(len(y), dim)), y
 
 
-@pytest.mark.parametrize("beta", [0.0, 2.5])
-def test_gradient_matches_finite_differences(beta):
+@pytest.mark.parametrize(("beta", "alpha"), [(0.0, 0.0), (2.5, 0.0), (0.0, 0.7)])
+def test_gradient_matches_finite_differences(beta, alpha):
     rng = np.random.default_rng(0)
     n, m, q, d = 12, 4, 2, 3
     Y = rng.normal(size=(n, d))
     theta = _Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0)
     fun = _compiled_objective(n, m, q)
-    _, grad = fun(theta, Y, beta, 1e-6)
+    _, grad = fun(theta, Y, beta, alpha, 1e-6)
     eps = 1e-6
     numeric = np.array([
-        (float(fun(theta + eps * e, Y, beta, 1e-6)[0]) - float(fun(theta - eps * e, Y, beta, 1e-6)[0])) / (2 * eps)
+        (float(fun(theta + eps * e, Y, beta, alpha, 1e-6)[0]) - float(fun(theta - eps * e, Y, beta, alpha, 1e-6)[0]))
+        / (2 * eps)
         for e in np.eye(len(theta))
     ])  # fmt: skip
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
@@ -66,6 +68,23 @@ def test_clustering_prior_is_eq_38():
     expected = -0.5 * beta * brute + 0.5 * np.log(beta) - 0.5 * np.log(2 * np.pi)  # log N(sqrt(D) | 0, 1/beta)
     assert float(clustering_log_prior(Z, log_var, log_ell, beta)) == pytest.approx(expected)
     assert float(clustering_log_prior(Z, log_var, log_ell, 0.0)) == 0.0
+
+
+def test_latent_prior_is_an_isotropic_gaussian_density():
+    X = np.random.default_rng(2).normal(size=(7, 3))
+    alpha = 2.5
+    expected = multivariate_normal(np.zeros(3), np.eye(3) / alpha).logpdf(X).sum()
+    assert float(latent_log_prior(X, alpha)) == pytest.approx(expected, rel=1e-12)
+    assert float(latent_log_prior(X, 0.0)) == 0.0
+
+
+def test_latent_prior_pulls_the_latent_points_towards_the_origin():
+    Y, _ = blobs()
+    free = CGPLVM(3, n_inducing=3, beta=0.0, n_restarts=1, random_state=0).fit(Y)
+    held = CGPLVM(3, n_inducing=3, beta=0.0, latent_precision=10.0, n_restarts=1, random_state=0).fit(Y)
+    assert free.latent_log_prior_ == 0.0
+    assert np.sqrt((held.latent_**2).sum(1)).mean() < 0.5 * np.sqrt((free.latent_**2).sum(1)).mean()
+    assert held.objective_ == pytest.approx(held.bound_ + held.log_prior_ + held.latent_log_prior_)
 
 
 @pytest.mark.parametrize("linkage", ["complete", "average", "single"])
@@ -148,6 +167,9 @@ def test_the_prior_decorrelates_the_inducing_points():
         ({"n_components": 9}, "n_components \\(9\\) cannot exceed the number of features"),
         ({"beta": -1.0}, "beta"),
         ({"init": "kmeans"}, "init"),
+        ({"latent_precision": -0.5}, "latent_precision"),
+        ({"init_noise": 0.0}, "init_noise"),
+        ({"init_lengthscale": -1.0}, "init_lengthscale"),
     ],
 )
 def test_bad_parameters_are_named(params, message):

@@ -104,6 +104,24 @@ def test_uci_accuracy_table_is_the_mean_and_std_over_splits(tmp_path):
     assert rows[-1][1] == "**95.0 ± 1.0**"  # Diag-LMNN has the best made-up mean
 
 
+def test_the_clustering_gap_names_each_missed_target_from_the_results():
+    import pandas as pd
+
+    from holigrasp.report.clustering_section import gap_text
+
+    def results(iris_cgplvm):
+        cells = {("iris", "cgplvm"): iris_cgplvm, ("iris", "gplvm"): 0.68, ("wine", "cgplvm"): 0.82,
+                 ("wine", "gplvm"): 0.79, ("wine", "mbkm"): 0.9}  # fmt: skip
+        return pd.DataFrame([{"experiment": e, "latent": "d2", "dataset": d, "method": m, "split": s, "ami": v}
+                             for (d, m), v in cells.items() for s in range(2)
+                             for e in ("labelled_30_70", "unlabelled_70_30")])  # fmt: skip
+
+    text = gap_text(results(0.66))  # thesis Table 0.7, d = 2: CGPLVM 0.77 Iris, 0.83 Wine
+    assert "iris 0.660 against the thesis's 0.77; iris not above GP-LVM (0.660 against 0.680)." in text
+    assert "wine" not in text.split(". Why")[0]  # 0.82 is within 0.02 of 0.83 and above 0.79
+    assert "within 0.02 of the thesis and above GP-LVM on every dataset" in gap_text(results(0.76))
+
+
 def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,
                                    prototyped, transferred, tmp_path):  # fmt: skip
     reports = tmp_path / "reports"

@@ -17,6 +17,11 @@ hyper-parameters (the coupling of thesis [106]):
 
     log p(Z) = −β D(Z) / 2 + ½ log β − ½ log 2π          (β > 0; no prior when β = 0).
 
+The latent prior p(X) of eq. 35–36: the thesis's GP-LVM follows [138]'s uninformative prior (none);
+a Gaussian ``x_n ~ N(0, α⁻¹ I)`` (precision α) is the usual informative choice:
+
+    log p(X) = −α ‖X‖²_F / 2 + N q / 2 · log(α / 2π)     (α > 0; none when α = 0).
+
 Parameters are optimised in log space (s², ℓ, σ²), so they stay positive. The functions are
 written in ``jax.numpy`` (64-bit: importing :mod:`holigrasp.gplvm` switches JAX to float64), so
 the objective is differentiated exactly by reverse-mode automatic differentiation and compiled
@@ -78,3 +83,11 @@ def clustering_log_prior(Z, log_variance, log_lengthscales, beta):
     safe = anp.maximum(beta, 1e-300)
     value = -0.5 * beta * off_diagonal_sum(Z, log_variance, log_lengthscales) + 0.5 * anp.log(safe / (2 * anp.pi))
     return anp.where(beta > 0, value, 0.0)
+
+
+def latent_log_prior(X, precision):
+    """log p(X) of eq. 35–36 under x_n ~ N(0, α⁻¹ I) (module docstring); 0 when α = 0 (the uninformative prior)."""
+    n, q = X.shape
+    safe = anp.maximum(precision, 1e-300)
+    value = -0.5 * precision * anp.sum(X**2) + 0.5 * n * q * anp.log(safe / (2 * anp.pi))
+    return anp.where(precision > 0, value, 0.0)

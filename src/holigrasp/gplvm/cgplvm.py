@@ -10,9 +10,10 @@ Choices where the thesis is silent or ambiguous:
 * Y is centred (the GP has a zero mean); scaling is left to the caller (a pipeline).
 * Initialisation: X from PCA of Y scaled to unit variance per latent dimension (as GPy does;
   ``init="random"``: standard normal draws instead);
-  Z a random subset of those points; s² the mean variance of Y, ℓ = 1, σ² = 0.1 s². The fit
+  Z a random subset of those points; s² the mean variance of Y, ℓ = ``init_lengthscale`` (1),
+  σ² = ``init_noise`` × s² (0.1; GPy starts σ² at 1, which on standardised data is 1 × s²). The fit
   is repeated from ``n_restarts`` draws of Z (and small jitter on X) and the restart with the
-  highest objective (bound + log prior) kept — the thesis notes the sensitivity to
+  highest objective (bound + log priors) kept — the thesis notes the sensitivity to
   initialisation. L-BFGS-B (scipy) on the exact gradient (JAX, compiled once per problem
   shape); a parameter set whose Cholesky fails (NaN) scores −∞ so the line search backs off.
 * Cluster assignment (hard): each point to the inducing point its kernel row K_nM is largest
@@ -34,6 +35,9 @@ Choices where the thesis is silent or ambiguous:
   run on all of them at once, :func:`_compiled_newton_step`), so a point's position does not
   depend on the batch it came in: ``transform`` on a subset gives the subset's rows of the whole
   (scikit-learn's ``check_methods_subset_invariance``; one L-BFGS run over the joint vector did not).
+* The latent prior p(X) of eq. 35–36: none by default (the uninformative prior of [138], which the
+  thesis's GP-LVM follows); ``latent_precision`` α > 0 places x_n ~ N(0, α⁻¹ I) on the latent points
+  (:func:`holigrasp.gplvm.bound.latent_log_prior`), added to the objective.
 * ``aic()`` is eq. 41 with the prior's log-likelihood: 2 q M − 2 log p(Z).
 """
 
@@ -57,7 +61,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from holigrasp.gplvm.bound import clustering_log_prior, rbf, titsias_bound
+from holigrasp.gplvm.bound import clustering_log_prior, latent_log_prior, rbf, titsias_bound
 
 NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
 NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
@@ -85,21 +89,26 @@ class _Layout:
 
 @lru_cache(maxsize=64)
 def _compiled_objective(n: int, m: int, q: int):
-    """jit-compiled ``(theta, Y, beta, jitter) -> (−objective, gradient)`` for one problem shape."""
+    """jit-compiled ``(theta, Y, beta, latent_precision, jitter) -> (−objective, gradient)`` for one problem shape.
+
+    The objective is F (eq. 30) + log p(Z) (eq. 38) + log p(X) (eq. 36); β and α are traced, so every
+    prior strength shares one compilation.
+    """
     layout = _Layout(n, m, q)
 
-    def negative(theta, Y, beta, jitter):
+    def negative(theta, Y, beta, latent_precision, jitter):
         X, Z, log_var, log_ell, log_noise = layout.unpack(theta)
         bound = titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter)
-        return -(bound + clustering_log_prior(Z, log_var, log_ell, beta))
+        return -(bound + clustering_log_prior(Z, log_var, log_ell, beta) + latent_log_prior(X, latent_precision))
 
     return jax.jit(jax.value_and_grad(negative))
 
 
 @jax.jit
-def _bound_and_prior(Y, X, Z, log_var, log_ell, log_noise, jitter, beta):
-    """(F of eq. 30, log p(Z) of eq. 38) at the fitted parameters, compiled once per shape."""
-    return titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter), clustering_log_prior(Z, log_var, log_ell, beta)
+def _bound_and_priors(Y, X, Z, log_var, log_ell, log_noise, jitter, beta, latent_precision):
+    """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at the fitted parameters, compiled once per shape."""
+    return (titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter), clustering_log_prior(Z, log_var, log_ell, beta),
+            latent_log_prior(X, latent_precision))  # fmt: skip
 
 
 @lru_cache(maxsize=64)
@@ -216,6 +225,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         M; at least ``n_clusters``.
     beta : float, default=1.0
         Precision of the clustering prior (0: plain sparse GP-LVM).
+    latent_precision : float, default=0.0
+        α of the latent prior x_n ~ N(0, α⁻¹ I) (eq. 36's p(X); 0: none, the uninformative prior).
     n_restarts : int, default=3
     max_iter : int, default=300
         L-BFGS iterations per restart of the fit, and at most as many Newton iterations in ``transform``.
@@ -225,13 +236,18 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         How clusters of inducing points are merged ('single' is the thesis's literal rule).
     init : {'pca', 'random'}, default='pca'
         The latent points' start: PCA of Y scaled to unit variance, or standard normal draws.
+    init_lengthscale : float, default=1.0
+        The kernel's starting lengthscale ℓ in every latent dimension (the latent start has unit variance).
+    init_noise : float, default=0.1
+        The starting noise variance σ² as a share of the kernel's starting variance s² (Y's mean variance).
     random_state : int, RandomState or None
 
     Attributes
     ----------
-    latent_ (N, q), inducing_ (M, q), variance_, lengthscales_ (q,), noise_, objective_ (bound + log prior),
-    bound_, log_prior_, inducing_clusters_ (M,), labels_ (N,), mean_ (D,). ``labels_`` can hold fewer than
-    ``n_clusters`` clusters (when the training points own the inducing points of fewer): fit warns then.
+    latent_ (N, q), inducing_ (M, q), variance_, lengthscales_ (q,), noise_, objective_ (bound + both log
+    priors), bound_, log_prior_ (log p(Z)), latent_log_prior_ (log p(X)), inducing_clusters_ (M,), labels_ (N,),
+    mean_ (D,). ``labels_`` can hold fewer than ``n_clusters`` clusters (when the training points own the
+    inducing points of fewer): fit warns then.
     """
 
     _parameter_constraints: dict = {
@@ -239,25 +255,32 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "n_components": [Interval(Integral, 1, None, closed="left")],
         "n_inducing": [Interval(Integral, 1, None, closed="left")],
         "beta": [Interval(Real, 0, None, closed="left")],
+        "latent_precision": [Interval(Real, 0, None, closed="left")],
         "n_restarts": [Interval(Integral, 1, None, closed="left")],
         "max_iter": [Interval(Integral, 1, None, closed="left")],
         "jitter": [Interval(Real, 0, None, closed="left")],
         "linkage": [StrOptions({"complete", "average", "single"})],
         "init": [StrOptions({"pca", "random"})],
+        "init_lengthscale": [Interval(Real, 0, None, closed="neither")],
+        "init_noise": [Interval(Real, 0, None, closed="neither")],
         "random_state": ["random_state"],
     }
 
-    def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, n_restarts=3, max_iter=300,
-                 jitter=1e-6, linkage="complete", init="pca", random_state=None):  # fmt: skip
+    def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, latent_precision=0.0, n_restarts=3,
+                 max_iter=300, jitter=1e-6, linkage="complete", init="pca", init_lengthscale=1.0, init_noise=0.1,
+                 random_state=None):  # fmt: skip
         self.n_clusters = n_clusters
         self.n_components = n_components
         self.n_inducing = n_inducing
         self.beta = beta
+        self.latent_precision = latent_precision
         self.n_restarts = n_restarts
         self.max_iter = max_iter
         self.jitter = jitter
         self.linkage = linkage
         self.init = init
+        self.init_lengthscale = init_lengthscale
+        self.init_noise = init_noise
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -282,12 +305,14 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
             X0 = rng.standard_normal((n, q))
         variance = float(max(Yc.var(0).mean(), 1e-12))
         layout = _Layout(n, m, q)
-        fun = _scipy_objective(_compiled_objective(n, m, q), Yc, float(self.beta), float(self.jitter))
+        fun = _scipy_objective(_compiled_objective(n, m, q), Yc, float(self.beta), float(self.latent_precision),
+                               float(self.jitter))  # fmt: skip
         best = None
         for restart in range(self.n_restarts):
             X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
             Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
-            theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.zeros(q), np.log(0.1 * variance))
+            theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.full(q, np.log(self.init_lengthscale)),
+                                  np.log(self.init_noise * variance))  # fmt: skip
             result = minimize(fun, theta0, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
             if best is None or result.fun < best.fun:
                 best = result
@@ -298,9 +323,10 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
             np.exp(log_ell),
             float(np.exp(log_noise)),
         )
-        bound, log_prior = _bound_and_prior(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter), float(self.beta))
-        self.bound_, self.log_prior_ = float(bound), float(log_prior)
-        self.objective_ = self.bound_ + self.log_prior_
+        bound, log_pz, log_px = _bound_and_priors(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter),
+                                                  float(self.beta), float(self.latent_precision))  # fmt: skip
+        self.bound_, self.log_prior_, self.latent_log_prior_ = float(bound), float(log_pz), float(log_px)
+        self.objective_ = self.bound_ + self.log_prior_ + self.latent_log_prior_
         self.n_iter_ = int(best.nit)
         self._train = Yc
         Kmm = self._kernel(self.inducing_, self.inducing_)

@@ -39,6 +39,37 @@ def ami_table(results: pd.DataFrame, experiment: str, latent: str) -> tuple[list
     return ["Method", *[f"{d} {who}" for d in datasets for who in ("ours", "thesis")]], rows
 
 
+def gap_text(results: pd.DataFrame) -> str:
+    """Where CGPLVM (labelled 30/70, d = 2) misses issue 11's targets: the thesis minus 0.02, and above GP-LVM.
+
+    The targets are read off the results; the hypotheses ruled out are those measured in BENCHMARKS.md's
+    "The GP-LVM gap" (``benchmarks/bench_gplvm_gap.py``), named here so a reader of the report knows
+    where the measurements are.
+    """
+    part = results[(results.experiment == "labelled_30_70") & (results.latent == "d2")]
+    means = part.groupby(["dataset", "method"]).ami.mean()
+    misses = []
+    for dataset in dict.fromkeys(part.dataset):
+        ours, plain = means.loc[(dataset, "cgplvm")], means.loc[(dataset, "gplvm")]
+        thesis = THESIS_AMI["labelled_30_70"]["d2"][dataset]["cgplvm"]
+        if ours < thesis - 0.02:
+            misses.append(f"{dataset} {ours:.3f} against the thesis's {thesis:.2f}")
+        if ours <= plain:
+            misses.append(f"{dataset} not above GP-LVM ({ours:.3f} against {plain:.3f})")
+    if not misses:
+        return "CGPLVM (labelled 30/70, d = 2) is within 0.02 of the thesis and above GP-LVM on every dataset here."
+    return (
+        "Where CGPLVM (labelled 30/70, d = 2) misses the thesis minus 0.02 or the plain GP-LVM: "
+        + "; ".join(misses)
+        + '. Why is measured one hypothesis at a time on these splits in BENCHMARKS.md ("The GP-LVM gap", '
+        "`benchmarks/bench_gplvm_gap.py`). One inducing point per cluster (no merging) and cross-validated "
+        "standardisation helped and are used; ruled out, each by its row there: the prior strength β (0.1–100), "
+        "2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, 1 or 5 "
+        "restarts, latent dimension 3, the latent prior p(X) = N(0, α⁻¹ I) (α = 1, 10), the kernel's start "
+        "(σ² from 0.01 s² to s², ℓ from 0.3 to 3), and reading clusters out by k-means on the latent points."
+    )
+
+
 def latent_figure(latent: pd.DataFrame) -> plt.Figure:
     """Per dataset: CGPLVM latent points coloured by cluster, marker by true class, inducing points as crosses."""
     datasets = list(dict.fromkeys(latent.dataset))
@@ -88,6 +119,7 @@ def add_clustering_section(report: Report, results_path: Path, latent_path: Path
                 continue
             report.heading(f"{TITLES[experiment]}, {LATENT_TITLES[latent]}", 3)
             report.table(*ami_table(results, experiment, latent), caption="the best mean of each dataset in bold")
+    report.text(gap_text(results))
     report.figure(latent_figure(pd.read_parquet(latent_path)), "cgplvm_latent",
                   "CGPLVM fitted to each whole dataset (standardised or not) with the setting the labelled experiment chose most "
                   "often: latent points coloured by their cluster, marker by true class; black crosses: inducing points.")  # fmt: skip
