@@ -294,7 +294,9 @@ similarity:
 uci_clustering:
   seed: 23                  # splits and the models' random starts
   workers: 2                # processes over (dataset, experiment, split); the output does not depend on it
-  datasets: [iris, wine]     # Tables 0.7-0.8; vowel and balance load too but cost far more (N 528, 625); Olivetti, UMist, Gesture are not available offline
+  datasets: [iris, wine]     # Tables 0.7-0.8; Olivetti, UMist, Gesture are not available offline. vowel and balance load too
+                            # but cost far more: one split of both experiments took 138 s (Vowel) and 106 s (Balance)
+                            # against 60 (Iris) and 88 (Wine), one thread each (2026-12-21), so they would make the stage 2.6x as long
   splits: 10                # random stratified splits per dataset and experiment (thesis: 10)
   cv_folds: 5               # cross-validation in the labelled 30/70 experiment (thesis: 5)
   unlabelled_cv_folds: 5    # the unlabelled 70/30 experiment's selection by CHI / AIC (thesis: 5; 1 = one fit on the training part)
