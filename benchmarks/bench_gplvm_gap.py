@@ -9,8 +9,8 @@ inducing point per cluster and cross-validates standardisation); each row below 
 thing: the prior strength β, the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
 standardisation, the latent dimension, the latent prior p(X) (eq. 36: none, or N(0, α⁻¹ I)), the kernel's
 starting noise and lengthscale (the kernel itself is the ARD RBF throughout), and how a model's clusters are read out — through the
-inducing points (ours) or by k-means on the latent points (as a GPy user would, and as the
-thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the
+inducing points (ours), by k-means or by a full-covariance GMM (the baselines' GMM) on the latent
+points (as a GPy user would, and as the thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the
 reference the thesis's numbers agree with. Quality, not speed: one run, the time of each row beside it.
 """
 
@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 from sklearn.cluster import KMeans, MiniBatchKMeans
+from sklearn.mixture import GaussianMixture
 from sklearn.model_selection import StratifiedShuffleSplit
 from sklearn.preprocessing import StandardScaler
 
@@ -41,6 +42,8 @@ VARIANTS = [
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
     ("plain GP-LVM (β = 0), k-means on the latent points", {"beta": 0.0, "readout": "kmeans"}),
     ("CGPLVM, k-means on the latent points", {"readout": "kmeans"}),
+    ("plain GP-LVM (β = 0), a full-covariance GMM on the latent points", {"beta": 0.0, "readout": "gmm"}),
+    ("1 inducing point per cluster, a full-covariance GMM on the latent points", {"inducing": 1, "readout": "gmm"}),
     ("β = 0.1", {"beta": 0.1}),
     ("β = 10", {"beta": 10.0}),
     ("β = 100", {"beta": 100.0}),
@@ -83,9 +86,11 @@ def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
                        latent_precision=setting["latent_precision"], n_restarts=setting["n_restarts"],
                        linkage=setting["linkage"], init=setting["init"], init_noise=setting["init_noise"],
                        init_lengthscale=setting["init_lengthscale"], random_state=seed).fit(Yt)  # fmt: skip
-        if setting["readout"] == "kmeans":
-            means = KMeans(k, n_init=10, random_state=seed).fit(model.latent_)
-            labels, predicted = means.labels_, means.predict(model.transform(Ys))
+        if setting["readout"] in ("kmeans", "gmm"):
+            readout = (KMeans(k, n_init=10, random_state=seed) if setting["readout"] == "kmeans"
+                       else GaussianMixture(k, covariance_type="full", random_state=seed, reg_covar=1e-5))  # fmt: skip
+            labels = readout.fit_predict(model.latent_)
+            predicted = readout.predict(model.transform(Ys))
         else:
             labels, predicted = model.labels_, model.predict(Ys)
     return ami(np.r_[y[train], y[test]], np.r_[labels, predicted]), len(np.unique(labels))
