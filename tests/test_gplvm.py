@@ -10,7 +10,14 @@ from sklearn.metrics import adjusted_mutual_info_score
 
 import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
 from holigrasp.gplvm.bound import clustering_log_prior, latent_log_prior, off_diagonal_sum, rbf, titsias_bound
-from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_objective, _Layout, merge_inducing, stable_cholesky
+from holigrasp.gplvm.cgplvm import (
+    CGPLVM,
+    _compiled_objective,
+    _Layout,
+    kernel_terms,
+    merge_inducing,
+    stable_cholesky,
+)
 
 pytestmark = pytest.mark.unit
 
@@ -39,6 +46,26 @@ def test_gradient_matches_finite_differences(beta, alpha):
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
 
+@pytest.mark.parametrize("kernel", ["rbf+bias", "rbf+linear", "rbf+linear+bias"])
+def test_gradient_matches_finite_differences_with_the_optional_kernel_terms(kernel):
+    rng = np.random.default_rng(1)
+    n, m, q, d = 12, 4, 2, 3
+    bias, linear = kernel_terms(kernel)
+    Y = rng.normal(size=(n, d))
+    theta = _Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0,
+                         -0.5 if bias else None, np.array([-0.3, 0.2]) if linear else None)  # fmt: skip
+    fun = _compiled_objective(n, m, q, bias, linear)
+    _, grad = fun(theta, Y, 1.5, 0.0, 1e-6)
+    eps = 1e-6
+    numeric = np.array([
+        (float(fun(theta + eps * e, Y, 1.5, 0.0, 1e-6)[0]) - float(fun(theta - eps * e, Y, 1.5, 0.0, 1e-6)[0]))
+        / (2 * eps)
+        for e in np.eye(len(theta))
+    ])  # fmt: skip
+    assert len(theta) == n * q + m * q + 2 + q + bias + q * linear
+    assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_bound_equals_gpy_sparse_gplvm(seed):
     GPy = pytest.importorskip("GPy")
@@ -52,6 +79,27 @@ def test_bound_equals_gpy_sparse_gplvm(seed):
     model.likelihood.variance = noise
     ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8))
     assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_bound_with_bias_and_linear_terms_equals_gpy(seed):
+    """RBF + Bias + ARD Linear, GPy's additive kernel, against our bound with both optional terms."""
+    GPy = pytest.importorskip("GPy")
+    rng = np.random.default_rng(10 + seed)
+    Y = rng.normal(size=(30, 4))
+    X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
+    variance, lengthscales, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(size=2), 0.1 + rng.uniform()
+    bias, weights = 0.1 + rng.uniform(), 0.2 + rng.uniform(size=2)
+    kernel = (GPy.kern.RBF(2, ARD=True, variance=variance, lengthscale=lengthscales)
+              + GPy.kern.Bias(2, variance=bias) + GPy.kern.Linear(2, variances=weights, ARD=True))  # fmt: skip
+    model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
+    model.Z[:] = Z
+    model.likelihood.variance = noise
+    ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8,
+                               log_bias=np.log(bias), log_linear=np.log(weights)))  # fmt: skip
+    assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
+    rbf_only = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8))
+    assert abs(rbf_only - ours) > 1.0  # the terms change the bound: the comparison is not of the RBF alone
 
 
 def test_clustering_prior_is_eq_38():
@@ -115,9 +163,10 @@ def test_the_three_linkages_merge_differently(linkage, chain, bridge):
     assert merge_inducing(bridged, owners, 2, linkage).tolist() == bridge
 
 
-def test_cgplvm_recovers_separated_clusters_and_assigns_new_points():
+@pytest.mark.parametrize("kernel", ["rbf", "rbf+bias"])
+def test_cgplvm_recovers_separated_clusters_and_assigns_new_points(kernel):
     Y, y = blobs()
-    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=2, random_state=0).fit(Y)
+    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=2, kernel=kernel, random_state=0).fit(Y)
     assert adjusted_mutual_info_score(y, model.labels_) > 0.9
     assert model.latent_.shape == (75, 2) and model.inducing_.shape == (6, 2)
     Y_new, y_new = blobs(seed=1, per=10)
@@ -170,6 +219,7 @@ def test_the_prior_decorrelates_the_inducing_points():
         ({"latent_precision": -0.5}, "latent_precision"),
         ({"init_noise": 0.0}, "init_noise"),
         ({"init_lengthscale": -1.0}, "init_lengthscale"),
+        ({"kernel": "matern"}, "kernel"),
     ],
 )
 def test_bad_parameters_are_named(params, message):
@@ -193,13 +243,14 @@ def test_stable_cholesky_adds_jitter_only_when_needed():
     assert np.abs(L @ L.T - singular).max() < 1e-3
 
 
-def test_transform_optimises_each_point_on_its_own_to_scipys_optimum():
+@pytest.mark.parametrize("kernel", ["rbf", "rbf+linear+bias"])
+def test_transform_optimises_each_point_on_its_own_to_scipys_optimum(kernel):
     """A new point's latent position is the same alone as in a batch, and it is the optimum scipy's L-BFGS
     finds for that point alone (the eq. 29 objective written out here in NumPy, from the same start)."""
     from scipy.linalg import solve_triangular as np_solve_triangular
 
     Y, _ = blobs()
-    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, random_state=0).fit(Y)
+    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, kernel=kernel, random_state=0).fit(Y)
     Y_new, _ = blobs(seed=1, per=6)
     batch = model.transform(Y_new)
     for i in (0, 7, 17):
@@ -217,7 +268,7 @@ def test_transform_optimises_each_point_on_its_own_to_scipys_optimum():
     def objective(x, y):
         k = kern(x[None, :], Z)[0]
         a, b = np_solve_triangular(L_mm, k, lower=True), np_solve_triangular(L_sigma, k, lower=True)
-        var = model.variance_ - a @ a + b @ b + noise
+        var = kern(x[None, :], x[None, :])[0, 0] - a @ a + b @ b + noise
         return 0.5 * np.sum((y - k @ W) ** 2) / var + 0.5 * Y.shape[1] * np.log(var)
 
     nearest = ((Yc[:, None, :] - (Y - model.mean_)[None, :, :]) ** 2).sum(2).argmin(1)

@@ -16,6 +16,11 @@ Choices where the thesis is silent or ambiguous:
   highest objective (bound + log priors) kept — the thesis notes the sensitivity to
   initialisation. L-BFGS-B (scipy) on the exact gradient (JAX, compiled once per problem
   shape); a parameter set whose Cholesky fails (NaN) scores −∞ so the line search backs off.
+* The kernel: the ARD RBF by default; ``kernel`` adds a bias and / or an ARD linear term (the
+  thesis names no kernel; Lawrence's FGPLVM builds its default from RBF, bias and white noise).
+  The clusters are read from the RBF part alone, which measures how near two latent points lie: a
+  bias adds one constant to every entry and a linear term grows with the distance from the origin.
+  With the RBF alone this is the whole kernel.
 * Cluster assignment (hard): each point to the inducing point its kernel row K_nM is largest
   for. Soft: per cluster the largest kernel value to its inducing points, normalised over the
   clusters (so the soft and hard assignments agree on the most likely cluster).
@@ -61,63 +66,84 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from holigrasp.gplvm.bound import clustering_log_prior, latent_log_prior, rbf, titsias_bound
+from holigrasp.gplvm.bound import clustering_log_prior, kernel, kernel_diagonal, latent_log_prior, rbf, titsias_bound
 
 NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
 NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
 NEWTON_FTOL = 2.2e-9  # ... or whose objective fell by less than this share (L-BFGS-B's default ftol, as before)
 
 
-class _Layout:
-    """Packing of (X, Z, log s², log ℓ, log σ²) into one flat vector."""
+KERNELS = ("rbf", "rbf+bias", "rbf+linear", "rbf+linear+bias")  # the ``kernel`` parameter's choices
 
-    def __init__(self, n: int, m: int, q: int):
-        self.n, self.m, self.q = n, m, q
-        self.size = n * q + m * q + 1 + q + 1
+
+def kernel_terms(name: str) -> tuple[bool, bool]:
+    """(bias, linear): the optional terms a ``kernel`` name adds to the ARD RBF."""
+    terms = name.split("+")
+    return "bias" in terms, "linear" in terms
+
+
+class _Layout:
+    """Packing of (X, Z, log s², log ℓ, log σ²[, log b][, log w]) into one flat vector.
+
+    The optional kernel terms (``bias``: b, ``linear``: w of length q) come last, so the RBF's layout is
+    the same with or without them.
+    """
+
+    def __init__(self, n: int, m: int, q: int, bias: bool = False, linear: bool = False):
+        self.n, self.m, self.q, self.bias, self.linear = n, m, q, bias, linear
+        self.size = n * q + m * q + 1 + q + 1 + int(bias) + q * int(linear)
 
     def unpack(self, theta):
+        """(X, Z, log s², log ℓ, log σ², log b or None, log w or None)."""
         n, m, q = self.n, self.m, self.q
         X = theta[: n * q].reshape(n, q)  # a method, so NumPy stays NumPy and a traced array stays traced
         Z = theta[n * q : n * q + m * q].reshape(m, q)
         rest = theta[n * q + m * q :]
-        return X, Z, rest[0], rest[1 : 1 + q], rest[1 + q]
+        extra = rest[2 + q :]
+        log_bias = extra[0] if self.bias else None
+        log_linear = extra[int(self.bias) : int(self.bias) + q] if self.linear else None
+        return X, Z, rest[0], rest[1 : 1 + q], rest[1 + q], log_bias, log_linear
 
     @staticmethod
-    def pack(X, Z, log_variance, log_lengthscales, log_noise) -> np.ndarray:
-        return np.concatenate([X.ravel(), Z.ravel(), [log_variance], log_lengthscales, [log_noise]])
+    def pack(X, Z, log_variance, log_lengthscales, log_noise, log_bias=None, log_linear=None) -> np.ndarray:
+        extra = ([] if log_bias is None else [log_bias]) + ([] if log_linear is None else list(log_linear))
+        return np.concatenate([X.ravel(), Z.ravel(), [log_variance], log_lengthscales, [log_noise], extra])
 
 
 @lru_cache(maxsize=64)
-def _compiled_objective(n: int, m: int, q: int):
-    """jit-compiled ``(theta, Y, beta, latent_precision, jitter) -> (−objective, gradient)`` for one problem shape.
+def _compiled_objective(n: int, m: int, q: int, bias: bool = False, linear: bool = False):
+    """jit-compiled ``(theta, Y, beta, latent_precision, jitter) -> (−objective, gradient)`` for one problem shape
+    and kernel (:class:`_Layout`'s ``bias`` and ``linear`` terms).
 
     The objective is F (eq. 30) + log p(Z) (eq. 38) + log p(X) (eq. 36); β and α are traced, so every
     prior strength shares one compilation.
     """
-    layout = _Layout(n, m, q)
+    layout = _Layout(n, m, q, bias, linear)
 
     def negative(theta, Y, beta, latent_precision, jitter):
-        X, Z, log_var, log_ell, log_noise = layout.unpack(theta)
-        bound = titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter)
+        X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(theta)
+        bound = titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter, log_bias, log_linear)
         return -(bound + clustering_log_prior(Z, log_var, log_ell, beta) + latent_log_prior(X, latent_precision))
 
     return jax.jit(jax.value_and_grad(negative))
 
 
 @jax.jit
-def _bound_and_priors(Y, X, Z, log_var, log_ell, log_noise, jitter, beta, latent_precision):
-    """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at the fitted parameters, compiled once per shape."""
-    return (titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter), clustering_log_prior(Z, log_var, log_ell, beta),
-            latent_log_prior(X, latent_precision))  # fmt: skip
+def _bound_and_priors(Y, X, Z, log_var, log_ell, log_noise, jitter, beta, latent_precision, log_bias, log_linear):
+    """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at the fitted parameters, compiled once per shape
+    (``log_bias``, ``log_linear``: None for a kernel without the term)."""
+    return (titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter, log_bias, log_linear),
+            clustering_log_prior(Z, log_var, log_ell, beta), latent_log_prior(X, latent_precision))  # fmt: skip
 
 
 @lru_cache(maxsize=64)
-def _compiled_newton_step(d: int, m: int, q: int):
+def _compiled_newton_step(d: int, m: int, q: int, bias: bool = False, linear: bool = False):
     """jit-compiled step of the per-point modified Newton method on the negative predictive log-likelihood.
 
     Point i's objective (data row y_i, latent x_i) is
     ``½ ‖y_i − k(x_i, Z) W‖² / v_i + ½ d log v_i`` with mean weights W = Σ K_MN Y / σ² and variance
-    ``v_i = s² − ‖L_mm⁻¹ k‖² + ‖L_Σ⁻¹ k‖² + σ²`` (eq. 29 with q(f_M) of eq. 31–32; L_Σ is the
+    ``v_i = k(x_i, x_i) − ‖L_mm⁻¹ k‖² + ‖L_Σ⁻¹ k‖² + σ²`` (k(x, x) = s² for the RBF alone; ``bias`` and
+    ``linear``: the kernel's optional terms, :func:`holigrasp.gplvm.bound.kernel`) (eq. 29 with q(f_M) of eq. 31–32; L_Σ is the
     Cholesky factor of Σ⁻¹ = K_MM + K_MN K_NM / σ²). The points do not interact, so each takes its
     own step: Newton's direction on the Hessian with its eigenvalues replaced by their magnitudes
     (at least 1e-8 of the largest; Nocedal & Wright §3.4), so it always descends, then the longest
@@ -128,14 +154,16 @@ def _compiled_newton_step(d: int, m: int, q: int):
     Returns the new latent points and which of them are still moving.
     """
 
-    def point(x, y, Z, W, L_mm, L_sigma, log_var, log_ell, noise):
-        k = rbf(x[None, :], Z, log_var, log_ell)[0]
+    def point(x, y, Z, W, L_mm, L_sigma, log_var, log_ell, noise, log_bias, log_linear):
+        terms = (log_bias if bias else None, log_linear if linear else None)
+        k = kernel(x[None, :], Z, log_var, log_ell, *terms)[0]
         a = solve_triangular(L_mm, k, lower=True)
         b = solve_triangular(L_sigma, k, lower=True)
-        var = anp.exp(log_var) - a @ a + b @ b + noise
+        k_xx = kernel_diagonal(x[None, :], log_var, *terms)[0] if bias or linear else anp.exp(log_var)
+        var = k_xx - a @ a + b @ b + noise
         return 0.5 * anp.sum((y - k @ W) ** 2) / var + 0.5 * d * anp.log(var)
 
-    shared = (None,) * 7  # Z, W, L_mm, L_sigma, log_var, log_ell, noise
+    shared = (None,) * 9  # Z, W, L_mm, L_sigma, log_var, log_ell, noise, log_bias, log_linear
     value_grad = jax.vmap(jax.value_and_grad(point), in_axes=(0, 0, *shared))
     hessian = jax.vmap(jax.hessian(point), in_axes=(0, 0, *shared))
     trials = jax.vmap(jax.vmap(point, in_axes=(0, None, *shared)), in_axes=(0, 0, *shared))
@@ -240,11 +268,15 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         The kernel's starting lengthscale ℓ in every latent dimension (the latent start has unit variance).
     init_noise : float, default=0.1
         The starting noise variance σ² as a share of the kernel's starting variance s² (Y's mean variance).
+    kernel : {'rbf', 'rbf+bias', 'rbf+linear', 'rbf+linear+bias'}, default='rbf'
+        The GP's kernel: the ARD RBF, optionally plus a bias b and an ARD linear term Σ_j w_j x_j z_j
+        (:func:`holigrasp.gplvm.bound.kernel`), both starting at 0.1 s² (per latent dimension for w).
     random_state : int, RandomState or None
 
     Attributes
     ----------
-    latent_ (N, q), inducing_ (M, q), variance_, lengthscales_ (q,), noise_, objective_ (bound + both log
+    latent_ (N, q), inducing_ (M, q), variance_, lengthscales_ (q,), noise_, bias_ (0 without the term),
+    linear_ (q,; zeros without the term), objective_ (bound + both log
     priors), bound_, log_prior_ (log p(Z)), latent_log_prior_ (log p(X)), inducing_clusters_ (M,), labels_ (N,),
     mean_ (D,). ``labels_`` can hold fewer than ``n_clusters`` clusters (when the training points own the
     inducing points of fewer): fit warns then.
@@ -263,12 +295,13 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "init": [StrOptions({"pca", "random"})],
         "init_lengthscale": [Interval(Real, 0, None, closed="neither")],
         "init_noise": [Interval(Real, 0, None, closed="neither")],
+        "kernel": [StrOptions(set(KERNELS))],
         "random_state": ["random_state"],
     }
 
     def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, latent_precision=0.0, n_restarts=3,
                  max_iter=300, jitter=1e-6, linkage="complete", init="pca", init_lengthscale=1.0, init_noise=0.1,
-                 random_state=None):  # fmt: skip
+                 kernel="rbf", random_state=None):  # fmt: skip
         self.n_clusters = n_clusters
         self.n_components = n_components
         self.n_inducing = n_inducing
@@ -281,6 +314,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         self.init = init
         self.init_lengthscale = init_lengthscale
         self.init_noise = init_noise
+        self.kernel = kernel
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -304,33 +338,39 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         else:
             X0 = rng.standard_normal((n, q))
         variance = float(max(Yc.var(0).mean(), 1e-12))
-        layout = _Layout(n, m, q)
-        fun = _scipy_objective(_compiled_objective(n, m, q), Yc, float(self.beta), float(self.latent_precision),
-                               float(self.jitter))  # fmt: skip
+        bias, linear = kernel_terms(self.kernel)
+        layout = _Layout(n, m, q, bias, linear)
+        fun = _scipy_objective(_compiled_objective(n, m, q, bias, linear), Yc, float(self.beta),
+                               float(self.latent_precision), float(self.jitter))  # fmt: skip
+        extra_start = {"log_bias": np.log(0.1 * variance) if bias else None,
+                       "log_linear": np.full(q, np.log(0.1 * variance)) if linear else None}  # fmt: skip
         best = None
         for restart in range(self.n_restarts):
             X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
             Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
             theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.full(q, np.log(self.init_lengthscale)),
-                                  np.log(self.init_noise * variance))  # fmt: skip
+                                  np.log(self.init_noise * variance), **extra_start)  # fmt: skip
             result = minimize(fun, theta0, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
             if best is None or result.fun < best.fun:
                 best = result
-        X, Z, log_var, log_ell, log_noise = layout.unpack(best.x)
+        X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(best.x)
         self.latent_, self.inducing_ = np.array(X), np.array(Z)
         self.variance_, self.lengthscales_, self.noise_ = (
             float(np.exp(log_var)),
             np.exp(log_ell),
             float(np.exp(log_noise)),
         )
+        self.bias_ = float(np.exp(log_bias)) if bias else 0.0
+        self.linear_ = np.exp(log_linear) if linear else np.zeros(q)
         bound, log_pz, log_px = _bound_and_priors(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter),
-                                                  float(self.beta), float(self.latent_precision))  # fmt: skip
+                                                  float(self.beta), float(self.latent_precision), log_bias,
+                                                  log_linear)  # fmt: skip
         self.bound_, self.log_prior_, self.latent_log_prior_ = float(bound), float(log_pz), float(log_px)
         self.objective_ = self.bound_ + self.log_prior_ + self.latent_log_prior_
         self.n_iter_ = int(best.nit)
         self._train = Yc
-        Kmm = self._kernel(self.inducing_, self.inducing_)
-        owners = self._kernel(self.latent_, self.inducing_).argmax(1)
+        Kmm = self._proximity(self.inducing_, self.inducing_)
+        owners = self._proximity(self.latent_, self.inducing_).argmax(1)
         self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters, self.linkage)
         self.labels_ = self.inducing_clusters_[owners]
         found = len(np.unique(self.labels_))
@@ -340,7 +380,17 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
                           UserWarning, stacklevel=2)  # fmt: skip
         return self
 
+    def _terms(self) -> tuple[float | None, np.ndarray | None]:
+        """(log b, log w) of the fitted kernel's optional terms, None for a term it does not have."""
+        bias, linear = kernel_terms(self.kernel)
+        return (np.log(self.bias_) if bias else None), (np.log(self.linear_) if linear else None)
+
     def _kernel(self, A, B) -> np.ndarray:
+        """The fitted GP's kernel matrix (with its optional terms): the predictive distribution's."""
+        return kernel(A, B, np.log(self.variance_), np.log(self.lengthscales_), *self._terms(), xp=np)
+
+    def _proximity(self, A, B) -> np.ndarray:
+        """The fitted kernel's RBF part: what the clusters are read from (module docstring)."""
         return rbf(A, B, np.log(self.variance_), np.log(self.lengthscales_), xp=np)
 
     def transform(self, Y):
@@ -357,7 +407,11 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         weights = cho_solve((L_sigma, True), Kmn @ self._train) / noise
         constants = (Z, weights, stable_cholesky(Kmm, self.jitter), L_sigma, np.log(self.variance_),
                      np.log(self.lengthscales_), noise)  # fmt: skip
-        step = _compiled_newton_step(Yc.shape[1], len(Z), self.n_components)
+        bias, linear = kernel_terms(self.kernel)
+        log_bias, log_linear = self._terms()
+        constants += (0.0 if log_bias is None else log_bias,
+                      np.zeros(self.n_components) if log_linear is None else log_linear)  # fmt: skip
+        step = _compiled_newton_step(Yc.shape[1], len(Z), self.n_components, bias, linear)
         X, moving = self.latent_[nearest], np.ones(len(Yc), bool)
         for _ in range(self.max_iter):
             X, moving = step(X, Yc, moving, *constants)
@@ -367,12 +421,12 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
 
     def predict_latent(self, latent) -> np.ndarray:
         """Hard cluster labels of (N, q) latent points."""
-        return self.inducing_clusters_[self._kernel(np.asarray(latent, float), self.inducing_).argmax(1)]
+        return self.inducing_clusters_[self._proximity(np.asarray(latent, float), self.inducing_).argmax(1)]
 
     def predict_proba_latent(self, latent) -> np.ndarray:
         """(N, n_clusters) soft assignment of latent points: per cluster, the largest kernel value between the
         point and the cluster's inducing points, normalised over clusters (its argmax is the hard label)."""
-        K = self._kernel(np.asarray(latent, float), self.inducing_)
+        K = self._proximity(np.asarray(latent, float), self.inducing_)
         out = np.stack([K[:, self.inducing_clusters_ == c].max(1) for c in range(self.inducing_clusters_.max() + 1)], 1)
         return out / np.maximum(out.sum(1, keepdims=True), 1e-300)
 

@@ -66,7 +66,9 @@ def gap_text(results: pd.DataFrame) -> str:
         "standardisation helped and are used; ruled out, each by its row there: the prior strength β (0.1–100), "
         "2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, 1 or 5 "
         "restarts, latent dimension 3, the latent prior p(X) = N(0, α⁻¹ I) (α = 1, 10), the kernel's start "
-        "(σ² from 0.01 s² to s², ℓ from 0.3 to 3), and reading clusters out by k-means or a full-covariance GMM on "
+        "(σ² from 0.01 s² to s², ℓ from 0.3 to 3), a bias or an ARD linear term added to the RBF kernel (the "
+        "linear term collapses one inducing point per cluster to one or two clusters), and reading clusters out "
+        "by k-means or a full-covariance GMM on "
         "the latent points instead of through the inducing points (the GMM gains about 0.03 and is not the "
         "thesis's readout)."
     )
