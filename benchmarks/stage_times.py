@@ -18,6 +18,12 @@ ends the record times a fixed single-core workload (a pure-Python loop of 10⁷ 
 function, the fastest of three) and stores it beside every stage of the run. It is taken after the
 run, not during it, so it tells the machine's hour rather than each stage's: two runs' minutes
 compare only at like probes.
+
+The budgets (:data:`BUDGETS`): issue 18 gives the whole pipeline 30 minutes on 2 cores and the stages
+before the grasping ones 15; each stage has its share, a little above its time on the AVX-512
+machine's fast hours (2026-12-21 15:09, probe 0.32 s), and the shares add up to the two totals. The
+table marks a stage over its budget, so a regression is named; a new stage needs a budget (the tests
+fail without one), which it takes from another stage's share only after that stage got faster.
 """
 
 from __future__ import annotations
@@ -39,6 +45,13 @@ RECORD = ROOT / ".dvc" / "tmp" / "stage_times.json"
 STARTED = re.compile(r"^Running stage '([^']+)':")
 FINISHED = re.compile(r"^(Updating lock file|Use `dvc push`|To track the changes with git)")
 FAILED = re.compile(r"^ERROR")
+
+# minutes per stage on 2 cores (module docstring); the first eight are the stages before the grasping ones
+PRE_GRASPING = {"render": 0.8, "segment": 0.8, "features": 2.5, "affordances": 3.3, "similarity": 0.4,
+                "uci_metric": 2.8, "uci_clustering": 3.8, "report": 0.6}  # fmt: skip
+GRASPING = {"demonstrate": 0.8, "grasp_features": 0.4, "tasks": 7.0, "grasp_planning": 2.4, "prototypes": 2.2,
+            "transfer": 1.8, "task_similarity": 0.3, "summary": 0.1}  # fmt: skip
+BUDGETS = {**PRE_GRASPING, **GRASPING}
 
 
 def cpu_counters() -> tuple[float, float, float]:
@@ -125,19 +138,31 @@ def run(path: Path = RECORD) -> dict:
     """The BENCHMARKS.md table of the recorded stage times (benchmarks/run.py)."""
     times = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
     order = list(yaml.safe_load((ROOT / "dvc.yaml").read_text(encoding="utf-8"))["stages"])
-    rows = [[stage, times[stage]["minutes"], times[stage].get("cpu_minutes"), _percent(times[stage].get("steal")),
-             times[stage].get("probe_s"), times[stage]["measured"]]
+    rows = [[stage, times[stage]["minutes"], _budget(stage, times[stage]["minutes"]), times[stage].get("cpu_minutes"),
+             _percent(times[stage].get("steal")), times[stage].get("probe_s"), times[stage]["measured"]]
             for stage in sorted(times, key=lambda s: (order.index(s) if s in order else len(order), s))]  # fmt: skip
     total = sum(t["minutes"] for t in times.values())
+    before = sum(t["minutes"] for stage, t in times.items() if stage in PRE_GRASPING)
     shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
-    notes = (f"Sum {total:.1f} minutes over {len(rows)} stages (the budget is 30 on 2 cores). Wall times from "
+    notes = (f"Sum {total:.1f} minutes over {len(rows)} stages against the budget of {sum(BUDGETS.values()):.0f} on "
+             f"2 cores; {before:.1f} of them in the stages before the grasping ones, against "
+             f"{sum(PRE_GRASPING.values()):.0f}. Budget: each stage's share (benchmarks/stage_times.py), marked "
+             f"'over' when the stage took longer. Wall times from "
              f"`make repro` on this machine ({shown}); a stage DVC skipped keeps its last time. Steal: the share "
              f"of CPU time the hypervisor gave other guests during the stage; CPU minutes: the work done on all cores "
              f"during it, which steal does not inflate; probe: the seconds of a pure-Python loop of 10⁷ additions right "
              f"after the stage's run, larger on a slower hour of this machine (blank: not recorded)."
              if rows else f"No `make repro` recorded on this machine yet ({shown}): run it, then `make bench`.")  # fmt: skip
     return {"title": "Pipeline stage times (the last `make repro` of each stage)",
-            "columns": ["stage", "minutes", "CPU minutes", "CPU steal", "probe (s)", "measured"], "rows": rows, "notes": notes}  # fmt: skip
+            "columns": ["stage", "minutes", "budget", "CPU minutes", "CPU steal", "probe (s)", "measured"], "rows": rows,
+            "notes": notes}  # fmt: skip
+
+
+def _budget(stage: str, minutes: float) -> str:
+    """The stage's budget, with ``over`` when ``minutes`` exceed it; blank for a stage without one."""
+    if stage not in BUDGETS:
+        return ""
+    return f"{BUDGETS[stage]:g}" + (" over" if minutes > BUDGETS[stage] else "")
 
 
 def _percent(share: float | None) -> str:
@@ -153,8 +178,9 @@ def main() -> None:
         record(args.record)
     else:
         table = run(args.record)
-        print("".join(f"{s:<20} {m:>6.1f}  {'' if c is None else f'{c:.1f}':>6}  {st:>5}  {'' if p is None else p:>5}  {w}\n"
-                      for s, m, c, st, p, w in table["rows"]) + table["notes"])  # fmt: skip
+        print("".join(f"{s:<20} {m:>6.1f}  {b:>8}  {'' if c is None else f'{c:.1f}':>6}  {st:>5}  "
+                      f"{'' if p is None else p:>5}  {w}\n"
+                      for s, m, b, c, st, p, w in table["rows"]) + table["notes"])  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-from stage_times import merged, run, stage_minutes  # noqa: E402
+from stage_times import BUDGETS, PRE_GRASPING, merged, run, stage_minutes  # noqa: E402
 
 pytestmark = pytest.mark.unit
 OUTPUT = ["Running stage 'render':\n", "> python stages/render.py\n", "Updating lock file 'dvc.lock'\n",
@@ -46,10 +46,22 @@ def test_skipped_stages_keep_their_last_time_and_the_table_sums_them(tmp_path):
     record.write_text(json.dumps(merged(old, new, "now", probe=0.8372)))
     table = run(record)
     assert table["rows"] == [
-        ["render", 0.6, 1.1, "25 %", 0.84, "now"],
-        ["segment", 2.7, None, "", None, "then"],
-    ]  # dvc.yaml's order
-    assert table["notes"].startswith("Sum 3.3 minutes over 2 stages")
+        ["render", 0.6, "0.8", 1.1, "25 %", 0.84, "now"],
+        ["segment", 2.7, "0.8 over", None, "", None, "then"],
+    ]  # dvc.yaml's order; segment's 2.7 minutes are over its 0.8
+    assert table["notes"].startswith(
+        "Sum 3.3 minutes over 2 stages against the budget of 30 on 2 cores; 3.3 of them in "
+        "the stages before the grasping ones, against 15."
+    )
+
+
+def test_every_stage_has_a_budget_and_the_budgets_add_up_to_issue_18s():
+    import yaml
+
+    stages = yaml.safe_load((Path(__file__).resolve().parents[1] / "dvc.yaml").read_text())["stages"]
+    assert set(BUDGETS) == set(stages)
+    assert sum(BUDGETS.values()) == pytest.approx(30.0)
+    assert sum(PRE_GRASPING.values()) == pytest.approx(15.0)
 
 
 def test_record_echoes_the_output_and_writes_the_record(tmp_path):
