@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.optimize import minimize
@@ -64,6 +66,33 @@ def test_gradient_matches_finite_differences_with_the_optional_kernel_terms(kern
     ])  # fmt: skip
     assert len(theta) == n * q + m * q + 2 + q + bias + q * linear
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "rbf+bias", "rbf+linear", "rbf+linear+bias"])
+def test_the_layout_unpacks_what_it_packed(kernel):
+    rng = np.random.default_rng(2)
+    n, m, q = 5, 3, 2
+    bias, linear = kernel_terms(kernel)
+    parts = (rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, rng.normal(size=q), -1.0,
+             0.7 if bias else None, rng.normal(size=q) if linear else None)  # fmt: skip
+    theta = _Layout.pack(*parts)
+    layout = _Layout(n, m, q, bias, linear)
+    assert len(theta) == layout.size
+    for got, want in zip(layout.unpack(theta), parts, strict=True):
+        assert (got is None) == (want is None)
+        if want is not None:
+            np.testing.assert_array_equal(got, want)
+
+
+def test_a_vanished_rbf_part_is_named_and_merging_survives_a_zero_kernel():
+    """On well-separated blobs a linear term explains the data and the fit switches the RBF part off
+    (s² ~ 1e-70): the clusters, read from the RBF part, mean nothing, and fit says so."""
+    Y, _ = blobs()
+    with pytest.warns(UserWarning, match="RBF part vanished"):
+        CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, kernel="rbf+linear+bias", random_state=0).fit(Y)
+    # an all-zero K_MM (s² underflowed to 0): no 0/0 correlations reach the linkage, which refused them
+    clusters = merge_inducing(np.zeros((4, 4)), np.arange(4), 2)
+    assert clusters.shape == (4,) and set(clusters.tolist()) <= {0, 1}
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -246,11 +275,18 @@ def test_stable_cholesky_adds_jitter_only_when_needed():
 @pytest.mark.parametrize("kernel", ["rbf", "rbf+linear+bias"])
 def test_transform_optimises_each_point_on_its_own_to_scipys_optimum(kernel):
     """A new point's latent position is the same alone as in a batch, and it is the optimum scipy's L-BFGS
-    finds for that point alone (the eq. 29 objective written out here in NumPy, from the same start)."""
+    finds for that point alone (the eq. 29 objective written out here in NumPy, the kernel from its formula,
+    from the same start). With the optional terms the fitted kernel's parameters are replaced by moderate ones
+    (on these blobs the fit switches the RBF part off), so every term matters in the objective."""
     from scipy.linalg import solve_triangular as np_solve_triangular
 
     Y, _ = blobs()
-    model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, kernel=kernel, random_state=0).fit(Y)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        model = CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, kernel=kernel, random_state=0).fit(Y)
+    if kernel != "rbf":
+        model.variance_, model.lengthscales_ = 1.0, model.latent_.std(0)
+        model.bias_, model.linear_ = 0.3, np.array([0.2, 0.05]) / model.latent_.var(0)
     Y_new, _ = blobs(seed=1, per=6)
     batch = model.transform(Y_new)
     for i in (0, 7, 17):
@@ -258,7 +294,11 @@ def test_transform_optimises_each_point_on_its_own_to_scipys_optimum(kernel):
         np.testing.assert_allclose(model.transform(Y_new[i : i + 1])[0], batch[i], rtol=0, atol=1e-7)
     # the objective of one point, from the fitted model's parameters alone
     Z, noise, Yc = model.inducing_, model.noise_, Y_new - model.mean_
-    kern = model._kernel
+
+    def kern(A, B):  # s² exp(−½ Σ_j (a_j − b_j)² / ℓ_j²) + b + Σ_j w_j a_j b_j
+        scaled = (A[:, None, :] - B[None, :, :]) / model.lengthscales_
+        return model.variance_ * np.exp(-0.5 * (scaled**2).sum(2)) + model.bias_ + (A * model.linear_) @ B.T
+
     Kmm = kern(Z, Z) + model.jitter * np.eye(len(Z))
     Kmn = kern(Z, model.latent_)
     L_mm = np.linalg.cholesky(Kmm)

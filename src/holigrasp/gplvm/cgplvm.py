@@ -222,8 +222,8 @@ def merge_inducing(Kmm: np.ndarray, owners: np.ndarray, n_clusters: int, linkage
     """
     m = len(Kmm)
     occupied = np.unique(owners)
-    scale = np.sqrt(np.diag(Kmm))
-    correlation = Kmm / np.outer(scale, scale)
+    scale = np.outer(np.sqrt(np.diag(Kmm)), np.sqrt(np.diag(Kmm)))
+    correlation = np.divide(Kmm, scale, out=np.zeros_like(Kmm), where=scale > 0)  # a vanished kernel: no correlation
     if len(occupied) > n_clusters:
         distance = np.clip(1.0 - correlation[np.ix_(occupied, occupied)], 0.0, None)
         np.fill_diagonal(distance, 0.0)
@@ -373,6 +373,10 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         owners = self._proximity(self.latent_, self.inducing_).argmax(1)
         self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters, self.linkage)
         self.labels_ = self.inducing_clusters_[owners]
+        if self.variance_ < 1e-12 * variance:
+            warnings.warn(f"CGPLVM's RBF part vanished (s² = {self.variance_:.1e} against the data's variance "
+                          f"{variance:.1e}): the kernel's {self.kernel[4:]} term explains the data, and the clusters, "
+                          "read from the RBF part, are not meaningful", UserWarning, stacklevel=2)  # fmt: skip
         found = len(np.unique(self.labels_))
         if found < self.n_clusters:
             warnings.warn(f"CGPLVM found {found} of the {self.n_clusters} clusters asked for: the training points "
