@@ -1,7 +1,10 @@
 """Run every benchmark and write BENCHMARKS.md (machine, command, one table per benchmark).
 
-Usage: ``python benchmarks/run.py --out BENCHMARKS.md`` (``make bench``); ``--only bench_transfer stage_times``
-runs just those and replaces their sections of the existing file (found by their docstring's first line).
+Usage: ``python benchmarks/run.py --out BENCHMARKS.md --rounds 3`` (``make bench``); ``--only bench_transfer
+stage_times`` runs just those and replaces their sections of the existing file (found by their docstring's first
+line). ``--rounds R`` runs every benchmark that times contenders through ``timing.interleaved`` R times in
+turn and writes the last round's tables, whose timings are those of all R rounds (timing.py); a benchmark that
+times nothing there runs once.
 The file ends with the repeatability section: each run-by-run ratio of the benchmarks just run against
 the same ratio in the file as it was before (compare_runs.py), so that two consecutive runs say whether
 they agree.
@@ -12,6 +15,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
 import sys
 from pathlib import Path
 
@@ -35,6 +39,7 @@ import stage_times  # noqa: E402
 from compare_runs import with_agreement  # noqa: E402
 
 import bench_render  # noqa: E402
+import timing  # noqa: E402
 
 BENCHMARKS = [
     bench_render,
@@ -64,13 +69,37 @@ def _fmt(value: object) -> str:
     return str(value)
 
 
-def section(bench) -> list[str]:
-    """One benchmark run and written as its BENCHMARKS.md section (heading, docstring, table, notes)."""
-    result = bench.run()
-    print(result["title"], file=sys.stderr)
+def counted(column: str, rounds: int) -> str:
+    """A column name's "median (min–max) of N" made "of R × N" for timings pooled over ``rounds`` rounds."""
+    return re.sub(r"median \(min–max\) of (\d+)", lambda m: f"median (min–max) of {rounds} × {m[1]}", column)
+
+
+def results(benches: list, rounds: int = 1) -> list[tuple[dict, int]]:
+    """(result, rounds it ran) of each benchmark: all of them in turn, ``rounds`` times over, a benchmark that timed
+    nothing through ``timing.interleaved`` in the first round only once; the last round's result is kept, its
+    timings pooled over the rounds (timing.py), so each benchmark's timings span the whole run."""
+    out: dict[int, tuple[dict, int]] = {}
+    timed = set(range(len(benches)))
+    for round_ in range(rounds):
+        for i, bench in enumerate(benches):
+            if round_ and i not in timed:
+                continue
+            timing.begin_round(bench.__name__)
+            result = bench.run()
+            print(result["title"], file=sys.stderr)
+            if not timing.calls_made():
+                timed.discard(i)
+            out[i] = (result, round_ + 1)
+    return [out[i] for i in range(len(benches))]
+
+
+def section(bench, result: dict, rounds: int = 1) -> list[str]:
+    """A benchmark's result as its BENCHMARKS.md section (heading, docstring, table, notes); ``rounds``: how many
+    rounds its timings pool."""
+    columns = [counted(c, rounds) for c in result["columns"]] if rounds > 1 else result["columns"]
     lines = [f"## {result['title']}", "", (bench.__doc__ or "").strip(), ""]
-    lines.append("| " + " | ".join(result["columns"]) + " |")
-    lines.append("|" + "|".join("---" for _ in result["columns"]) + "|")
+    lines.append("| " + " | ".join(columns) + " |")
+    lines.append("|" + "|".join("---" for _ in columns) + "|")
     lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in result["rows"]]
     return lines + ["", result["notes"], ""]
 
@@ -98,27 +127,32 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("BENCHMARKS.md"))
     parser.add_argument("--only", nargs="+", choices=[b.__name__ for b in BENCHMARKS], metavar="BENCH",
                         help="run only these benchmark modules and replace their sections of --out")  # fmt: skip
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="rounds of every timed benchmark, their timings pooled (default: %(default)s)")  # fmt: skip
     args = parser.parse_args()
+    if args.rounds < 1:
+        parser.error(f"--rounds must be at least 1, not {args.rounds}")
     previous = args.out.read_text(encoding="utf-8") if args.out.is_file() else None
     if args.only:
         if not args.out.is_file():
             parser.error(f"--only replaces sections of an existing {args.out}; run without --only first")
         text = args.out.read_text(encoding="utf-8")
         chosen = [b for b in BENCHMARKS if b.__name__ in args.only]
-        for bench in chosen:
-            text = spliced(text, bench, section(bench))
+        for bench, (result, rounds) in zip(chosen, results(chosen, args.rounds), strict=True):
+            text = spliced(text, bench, section(bench, result, rounds))
         args.out.write_text(with_agreement(text, previous, [marker(b) for b in chosen]), encoding="utf-8")
         return
     lines = [
         "# Benchmarks",
         "",
-        f"Written by `make bench` (`python benchmarks/run.py --out {args.out}`). Machine: {platform.machine()}, "
+        f"Written by `make bench` (`python benchmarks/run.py --out {args.out} --rounds {args.rounds}`). Machine: {platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}. "
-        "Each benchmark runs the peer it is compared with in the same run, on the same data.",
+        "Each benchmark runs the peer it is compared with in the same run, on the same data. "
+        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py).",
         "",
     ]
-    for bench in BENCHMARKS:
-        lines += section(bench)
+    for bench, (result, rounds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds), strict=True):
+        lines += section(bench, result, rounds)
     text = "\n".join(lines)
     args.out.write_text(with_agreement(text, previous, [marker(b) for b in BENCHMARKS]), encoding="utf-8")
 

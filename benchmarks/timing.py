@@ -9,6 +9,14 @@ A contender of a few milliseconds is timed as timeit's ``autorange`` does: each 
 mean of as many calls as fill ``min_seconds`` (their number taken from the last warm-up call), since
 one call that short measures the scheduler as much as the code. Without a warm-up (a cold run is
 the point) every timing is one call.
+
+Rounds (``run.py --rounds R``): the machine's speed drifts over minutes, and not alike for the two
+members of a pair, so the ratios of two runs a few minutes apart differed by 3–7 % while each run's
+pairs, all within a minute, spanned far less (two consecutive runs agreed on 4 of 10 ratios).
+``run.py`` therefore runs the timed benchmarks R times in turn, and each :func:`interleaved` call
+returns its timings pooled with the same call's in the earlier rounds (:func:`begin_round` numbers
+the calls of a benchmark's run), so a contender's R × ``repeats`` timings, and the ratios taken pair
+by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10.
 """
 
 from __future__ import annotations
@@ -21,11 +29,28 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_info, threadpool_limits
 
+_pools: dict[tuple, dict[str, list[float]]] = {}  # (benchmark, call number, contenders) -> timings of every round
+_place: list = [None, 0]  # the benchmark now running and how many interleaved() calls it has made in this round
+
+
+def begin_round(benchmark: str) -> None:
+    """Start a run of ``benchmark`` (run.py): its interleaved() calls are numbered from 0 again, so the n-th call of
+    every round adds to the same pool."""
+    _place[:] = [benchmark, 0]
+
+
+def calls_made() -> int:
+    """How many interleaved() calls the benchmark begun last has made in this round (0: it times nothing)."""
+    return _place[1]
+
 
 def interleaved(
     contenders: dict[str, Callable[[], object]], repeats: int = 5, warmup: int = 1, min_seconds: float = 0.2
 ) -> dict[str, list[float]]:
-    """Seconds per call of each contender, the contenders taking turns; BLAS / OpenMP pinned to one thread."""
+    """Seconds per call of each contender, the contenders taking turns; BLAS / OpenMP pinned to one thread.
+
+    Within a benchmark begun by :func:`begin_round`, the timings of this call's earlier rounds come first
+    (module docstring): ``repeats`` per round, in the order they were taken."""
     with threadpool_limits(1):
         calls = dict.fromkeys(contenders, 1)
         for _ in range(warmup):
@@ -40,7 +65,14 @@ def interleaved(
                 for _ in range(calls[name]):
                     fn()
                 times[name].append((time.perf_counter() - start) / calls[name])
-    return times
+    if _place[0] is None:
+        return times
+    key = (_place[0], _place[1], tuple(contenders))
+    _place[1] += 1
+    pool = _pools.setdefault(key, {name: [] for name in contenders})
+    for name in contenders:
+        pool[name] += times[name]
+    return {name: list(values) for name, values in pool.items()}
 
 
 def spread(values: list[float], scale: float = 1.0) -> str:

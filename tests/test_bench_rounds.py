@@ -1,0 +1,58 @@
+"""benchmarks/run.py --rounds and timing.interleaved's pooling: timed benchmarks repeat, their timings pool."""
+
+from __future__ import annotations
+
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from run import counted, results, section  # noqa: E402
+
+import timing  # noqa: E402
+
+pytestmark = pytest.mark.unit
+
+
+@pytest.fixture(autouse=True)
+def fresh_pools():
+    timing._pools.clear()
+    timing._place[:] = [None, 0]
+    yield
+    timing._pools.clear()
+    timing._place[:] = [None, 0]
+
+
+def test_outside_a_round_interleaved_returns_this_calls_timings_only():
+    first = timing.interleaved({"a": lambda: None, "b": lambda: None}, repeats=2, warmup=0)
+    second = timing.interleaved({"a": lambda: None, "b": lambda: None}, repeats=2, warmup=0)
+    assert [len(first["a"]), len(second["a"]), len(second["b"])] == [2, 2, 2]
+
+
+def test_timed_benchmarks_run_every_round_pooled_and_untimed_ones_once():
+    runs = {"timed": 0, "untimed": 0}
+
+    def timed_run():
+        runs["timed"] += 1
+        times = timing.interleaved({"ours": lambda: None, "peer": lambda: None}, repeats=2, warmup=0)
+        return {"title": "T", "columns": ["what", "s, median (min–max) of 2"], "rows": [[len(times["ours"])]],
+                "notes": ""}  # fmt: skip
+
+    def untimed_run():
+        runs["untimed"] += 1
+        return {"title": "U", "columns": ["quality, median (min–max) of 2"], "rows": [[1]], "notes": ""}
+
+    timed = types.SimpleNamespace(__name__="bench_timed", __doc__="Timed.", run=timed_run)
+    untimed = types.SimpleNamespace(__name__="bench_untimed", __doc__="Untimed.", run=untimed_run)
+    (t_result, t_rounds), (u_result, u_rounds) = results([timed, untimed], rounds=3)
+    assert runs == {"timed": 3, "untimed": 1} and (t_rounds, u_rounds) == (3, 1)
+    assert t_result["rows"] == [[6]]  # the last round saw 3 rounds × 2 timings
+    assert "| what | s, median (min–max) of 3 × 2 |" in section(timed, t_result, t_rounds)
+    assert "| quality, median (min–max) of 2 |" in section(untimed, u_result, u_rounds)
+
+
+def test_the_count_is_rewritten_only_where_a_median_of_n_is_named():
+    assert counted("ms, median (min–max) of 5", 3) == "ms, median (min–max) of 3 × 5"
+    assert counted("peer / ours, run by run", 3) == "peer / ours, run by run"
