@@ -14,13 +14,14 @@ from __future__ import annotations
 import time
 import warnings
 
+import jax
 import numpy as np
 from sklearn.cluster import KMeans
 from sklearn.datasets import load_iris, load_wine
 from sklearn.metrics import adjusted_mutual_info_score
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.gplvm.cgplvm import CGPLVM
+from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_newton_step, _compiled_objective
 
 from timing import conditions, interleaved, ratio, spread
 
@@ -55,6 +56,10 @@ def _dataset_rows(loader) -> list[list]:
             warnings.simplefilter("ignore")
             amis[name] = [adjusted_mutual_info_score(y, _labels(name, Y, k, seed)) for seed in SEEDS]
 
+    # compile anew: in a later round of run.py --rounds the first run would otherwise find the compiled bound
+    jax.clear_caches()
+    _compiled_objective.cache_clear()
+    _compiled_newton_step.cache_clear()
     first = {}
     for name in METHODS:  # the first run of each: for ours JAX compiles the bound for these shapes
         t0 = time.perf_counter()
