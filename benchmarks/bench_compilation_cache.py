@@ -5,7 +5,7 @@ unlabelled experiment, in turn) on two spawned worker processes taking one job a
 stage runs them: once inside :func:`holigrasp.gplvm.compilation_cache.shared_compilation_cache`
 (the stage) and once without it (the peer: each worker compiles every problem shape itself, as the
 stage did before). Every run starts cold, with new processes and a new cache directory, so no
-warm-up run is needed; the two take turns, 3 runs each, and the ratio is taken run by run. Both
+warm-up run is needed; the two take turns, 3 runs each per round of run.py, and the ratio is taken run by run. Both
 must return the same rows.
 """
 

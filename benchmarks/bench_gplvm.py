@@ -6,7 +6,7 @@ GPy 1.15 ``SparseGPLVM`` (the same Titsias bound; our β = 0 objective equals it
 as a user of GPy would; ours assigns points through the inducing points (CGPLVM, β = 1) and, for
 the like-for-like fit, the plain sparse GP-LVM (β = 0) with the same rule. The first run of each
 method is reported on its own (ours: JAX compiling the bound for these shapes); then the methods
-take turns, 3 warm runs each, and the ratio is taken run by run.
+take turns, 3 warm runs each per round of run.py, and the ratio is taken run by run.
 """
 
 from __future__ import annotations

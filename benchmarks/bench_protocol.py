@@ -1,6 +1,6 @@
 """The protocols' building blocks against the library each replaces, on the pipeline's own data.
 
-Each pair is timed 5 times in turn after a warm-up, threads pinned (timing.py), and its outputs
+Each pair is timed 5 times in turn per round of run.py after a warm-up, threads pinned (timing.py), and its outputs
 compared on the same input:
 
 * the compiled margin objective (value and gradient of eq. 42's data terms, the impostors found on

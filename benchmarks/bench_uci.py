@@ -4,7 +4,7 @@ Same data in one run: Iris, Wine, Vowel and Balance, and Breast Cancer (which th
 tuned on), 5 random stratified 70/30 splits each,
 standardised on the training part; both LMNNs learn the full metric with k = 3 and a 3-NN
 classifier scores the test part. Time is the total fit time over the splits, the two LMNNs taking
-turns (timing.py: a warm-up, then 3 runs each, the ratio run by run). Below the table,
+turns (timing.py: a warm-up, then 3 runs each per round of run.py, the ratio run by run). Below the table,
 Tables 0.3 and 0.4 as the ``uci_metric`` stage measured them (``data/uci/results.parquet``,
 written by ``make repro``) beside the thesis.
 """
@@ -79,7 +79,7 @@ def run() -> dict:
     else:
         notes = f"{RESULTS} is missing: run `make repro` for the Table 0.3/0.4 comparison."
     notes = (
-        f"Both fitted in turn, a warm-up then 3 timed runs each (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
+        f"Both fitted in turn, a warm-up then 3 timed runs each per round (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
         + notes
     )
     return {
