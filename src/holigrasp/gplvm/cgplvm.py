@@ -222,7 +222,8 @@ def merge_inducing(Kmm: np.ndarray, owners: np.ndarray, n_clusters: int, linkage
     """
     m = len(Kmm)
     occupied = np.unique(owners)
-    scale = np.outer(np.sqrt(np.diag(Kmm)), np.sqrt(np.diag(Kmm)))
+    root = np.sqrt(np.diag(Kmm))
+    scale = np.outer(root, root)
     correlation = np.divide(Kmm, scale, out=np.zeros_like(Kmm), where=scale > 0)  # a vanished kernel: no correlation
     if len(occupied) > n_clusters:
         distance = np.clip(1.0 - correlation[np.ix_(occupied, occupied)], 0.0, None)
