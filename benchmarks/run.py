@@ -17,6 +17,7 @@ import os
 import platform
 import re
 import sys
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -74,34 +75,41 @@ def counted(column: str, rounds: int) -> str:
     return re.sub(r"median \(min–max\) of (\d+)", lambda m: f"median (min–max) of {rounds} × {m[1]}", column)
 
 
-def results(benches: list, rounds: int = 1) -> list[tuple[dict, int]]:
-    """(result, rounds it ran) of each benchmark: all of them in turn, ``rounds`` times over, a benchmark that timed
-    nothing through ``timing.interleaved`` in the first round only once; the last round's result is kept, its
-    timings pooled over the rounds (timing.py), so each benchmark's timings span the whole run."""
+def results(benches: list, rounds: int = 1) -> list[tuple[dict, int, float]]:
+    """(result, rounds it ran, its wall time in s summed over them) of each benchmark: all of them in turn,
+    ``rounds`` times over, a benchmark that timed nothing through ``timing.interleaved`` in the first round only
+    once; the last round's result is kept, its timings pooled over the rounds (timing.py), so each benchmark's
+    timings span the whole run."""
     out: dict[int, tuple[dict, int]] = {}
+    seconds = [0.0] * len(benches)
     timed = set(range(len(benches)))
     for round_ in range(rounds):
         for i, bench in enumerate(benches):
             if round_ and i not in timed:
                 continue
             timing.begin_round(bench.__name__)
+            start = time.perf_counter()
             result = bench.run()
-            print(result["title"], file=sys.stderr)
+            seconds[i] += time.perf_counter() - start
+            print(f"{result['title']} (round {round_ + 1}, {seconds[i]:.0f} s so far)", file=sys.stderr)
             if not timing.calls_made():
                 timed.discard(i)
             out[i] = (result, round_ + 1)
-    return [out[i] for i in range(len(benches))]
+    return [(*out[i], seconds[i]) for i in range(len(benches))]
 
 
-def section(bench, result: dict, rounds: int = 1) -> list[str]:
+def section(bench, result: dict, rounds: int = 1, seconds: float | None = None) -> list[str]:
     """A benchmark's result as its BENCHMARKS.md section (heading, docstring, table, notes); ``rounds``: how many
-    rounds its timings pool."""
+    rounds its timings pool; ``seconds``: the benchmark's own wall time over them, said after the notes."""
     columns = [counted(c, rounds) for c in result["columns"]] if rounds > 1 else result["columns"]
     lines = [f"## {result['title']}", "", (bench.__doc__ or "").strip(), ""]
     lines.append("| " + " | ".join(columns) + " |")
     lines.append("|" + "|".join("---" for _ in columns) + "|")
     lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in result["rows"]]
-    return lines + ["", result["notes"], ""]
+    lines += ["", result["notes"], ""]
+    if seconds is not None:
+        lines += [f"This benchmark took {seconds / 60:.1f} min of this run ({rounds} round(s)).", ""]
+    return lines
 
 
 def marker(bench) -> str:
@@ -138,21 +146,25 @@ def main() -> None:
             parser.error(f"--only replaces sections of an existing {args.out}; run without --only first")
         text = args.out.read_text(encoding="utf-8")
         chosen = [b for b in BENCHMARKS if b.__name__ in args.only]
-        for bench, (result, rounds) in zip(chosen, results(chosen, args.rounds), strict=True):
-            text = spliced(text, bench, section(bench, result, rounds))
+        for bench, (result, rounds, seconds) in zip(chosen, results(chosen, args.rounds), strict=True):
+            text = spliced(text, bench, section(bench, result, rounds, seconds))
         args.out.write_text(with_agreement(text, previous, [marker(b) for b in chosen]), encoding="utf-8")
         return
+    start = time.perf_counter()
+    body: list[str] = []
+    for bench, (result, rounds, seconds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds), strict=True):
+        body += section(bench, result, rounds, seconds)
     lines = [
         "# Benchmarks",
         "",
         f"Written by `make bench` (`python benchmarks/run.py --out {args.out} --rounds {args.rounds}`). Machine: {platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}. "
         "Each benchmark runs the peer it is compared with in the same run, on the same data. "
-        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py).",
+        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py). "
+        f"The whole run took {(time.perf_counter() - start) / 60:.0f} min.",
         "",
+        *body,
     ]
-    for bench, (result, rounds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds), strict=True):
-        lines += section(bench, result, rounds)
     text = "\n".join(lines)
     args.out.write_text(with_agreement(text, previous, [marker(b) for b in BENCHMARKS]), encoding="utf-8")
 

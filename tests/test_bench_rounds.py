@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 import types
 from pathlib import Path
 
@@ -36,6 +37,7 @@ def test_timed_benchmarks_run_every_round_pooled_and_untimed_ones_once():
 
     def timed_run():
         runs["timed"] += 1
+        time.sleep(0.01)
         times = timing.interleaved({"ours": lambda: None, "peer": lambda: None}, repeats=2, warmup=0)
         return {"title": "T", "columns": ["what", "s, median (min–max) of 2"], "rows": [[len(times["ours"])]],
                 "notes": ""}  # fmt: skip
@@ -46,11 +48,13 @@ def test_timed_benchmarks_run_every_round_pooled_and_untimed_ones_once():
 
     timed = types.SimpleNamespace(__name__="bench_timed", __doc__="Timed.", run=timed_run)
     untimed = types.SimpleNamespace(__name__="bench_untimed", __doc__="Untimed.", run=untimed_run)
-    (t_result, t_rounds), (u_result, u_rounds) = results([timed, untimed], rounds=3)
+    (t_result, t_rounds, t_seconds), (u_result, u_rounds, u_seconds) = results([timed, untimed], rounds=3)
     assert runs == {"timed": 3, "untimed": 1} and (t_rounds, u_rounds) == (3, 1)
+    assert t_seconds >= 0.03 and u_seconds >= 0  # the wall times sum the rounds' (3 × a 10 ms sleep)
     assert t_result["rows"] == [[6]]  # the last round saw 3 rounds × 2 timings
     assert "| what | s, median (min–max) of 3 × 2 |" in section(timed, t_result, t_rounds)
     assert "| quality, median (min–max) of 2 |" in section(untimed, u_result, u_rounds)
+    assert "This benchmark took 1.5 min of this run (3 round(s))." in section(timed, t_result, 3, seconds=90.0)
 
 
 def test_the_count_is_rewritten_only_where_a_median_of_n_is_named():
