@@ -4,7 +4,9 @@ Usage: ``python benchmarks/run.py --out BENCHMARKS.md --rounds 3`` (``make bench
 stage_times`` runs just those and replaces their sections of the existing file (found by their docstring's first
 line). ``--rounds R`` runs every benchmark that times contenders through ``timing.interleaved`` R times in
 turn and writes the last round's tables, whose timings are those of all R rounds (timing.py); a benchmark that
-times nothing there runs once.
+times nothing there runs once, and so does one whose first round took longer than ``--span`` seconds: its
+interleaved pairs already span minutes, the drift that rounds are there to cover (timing.py), and three rounds
+of the slowest would triple ``make bench``'s hour.
 The file ends with the repeatability section: each run-by-run ratio of the benchmarks just run against
 the same ratio in the file as it was before (compare_runs.py), so that two consecutive runs say whether
 they agree.
@@ -75,11 +77,11 @@ def counted(column: str, rounds: int) -> str:
     return re.sub(r"median \(min–max\) of (\d+)", lambda m: f"median (min–max) of {rounds} × {m[1]}", column)
 
 
-def results(benches: list, rounds: int = 1) -> list[tuple[dict, int, float]]:
+def results(benches: list, rounds: int = 1, span: float = float("inf")) -> list[tuple[dict, int, float]]:
     """(result, rounds it ran, its wall time in s summed over them) of each benchmark: all of them in turn,
-    ``rounds`` times over, a benchmark that timed nothing through ``timing.interleaved`` in the first round only
-    once; the last round's result is kept, its timings pooled over the rounds (timing.py), so each benchmark's
-    timings span the whole run."""
+    ``rounds`` times over, a benchmark that timed nothing through ``timing.interleaved`` in the first round, or
+    took longer than ``span`` seconds, only once; the last round's result is kept, its timings pooled over the
+    rounds (timing.py), so each benchmark's timings span the whole run."""
     out: dict[int, tuple[dict, int]] = {}
     seconds = [0.0] * len(benches)
     timed = set(range(len(benches)))
@@ -92,7 +94,7 @@ def results(benches: list, rounds: int = 1) -> list[tuple[dict, int, float]]:
             result = bench.run()
             seconds[i] += time.perf_counter() - start
             print(f"{result['title']} (round {round_ + 1}, {seconds[i]:.0f} s so far)", file=sys.stderr)
-            if not timing.calls_made():
+            if not timing.calls_made() or seconds[i] > span:
                 timed.discard(i)
             out[i] = (result, round_ + 1)
     return [(*out[i], seconds[i]) for i in range(len(benches))]
@@ -137,22 +139,26 @@ def main() -> None:
                         help="run only these benchmark modules and replace their sections of --out")  # fmt: skip
     parser.add_argument("--rounds", type=int, default=1,
                         help="rounds of every timed benchmark, their timings pooled (default: %(default)s)")  # fmt: skip
+    parser.add_argument("--span", type=float, default=180.0,
+                        help="a timed benchmark whose first round takes longer (s) runs once (default: %(default)s)")  # fmt: skip
     args = parser.parse_args()
     if args.rounds < 1:
         parser.error(f"--rounds must be at least 1, not {args.rounds}")
+    if args.span <= 0:
+        parser.error(f"--span must be positive, not {args.span}")
     previous = args.out.read_text(encoding="utf-8") if args.out.is_file() else None
     if args.only:
         if not args.out.is_file():
             parser.error(f"--only replaces sections of an existing {args.out}; run without --only first")
         text = args.out.read_text(encoding="utf-8")
         chosen = [b for b in BENCHMARKS if b.__name__ in args.only]
-        for bench, (result, rounds, seconds) in zip(chosen, results(chosen, args.rounds), strict=True):
+        for bench, (result, rounds, seconds) in zip(chosen, results(chosen, args.rounds, args.span), strict=True):
             text = spliced(text, bench, section(bench, result, rounds, seconds))
         args.out.write_text(with_agreement(text, previous, [marker(b) for b in chosen]), encoding="utf-8")
         return
     start = time.perf_counter()
     body: list[str] = []
-    for bench, (result, rounds, seconds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds), strict=True):
+    for bench, (result, rounds, seconds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds, args.span), strict=True):
         body += section(bench, result, rounds, seconds)
     lines = [
         "# Benchmarks",
@@ -160,7 +166,8 @@ def main() -> None:
         f"Written by `make bench` (`python benchmarks/run.py --out {args.out} --rounds {args.rounds}`). Machine: {platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}. "
         "Each benchmark runs the peer it is compared with in the same run, on the same data. "
-        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py). "
+        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py), but for those "
+        f"whose first round took longer than {args.span:.0f} s, which ran once (each section says). "
         f"The whole run took {(time.perf_counter() - start) / 60:.0f} min.",
         "",
         *body,

@@ -60,3 +60,19 @@ def test_timed_benchmarks_run_every_round_pooled_and_untimed_ones_once():
 def test_the_count_is_rewritten_only_where_a_median_of_n_is_named():
     assert counted("ms, median (min–max) of 5", 3) == "ms, median (min–max) of 3 × 5"
     assert counted("peer / ours, run by run", 3) == "peer / ours, run by run"
+
+
+def test_a_timed_benchmark_slower_than_the_span_runs_once():
+    runs = {"slow": 0, "fast": 0}
+
+    def timed(name, pause):
+        def run():
+            runs[name] += 1
+            time.sleep(pause)
+            timing.interleaved({"ours": lambda: None, "peer": lambda: None}, repeats=1, warmup=0)
+            return {"title": name, "columns": ["what"], "rows": [], "notes": ""}
+
+        return types.SimpleNamespace(__name__=f"bench_{name}", __doc__=f"{name}.", run=run)
+
+    (_, slow_rounds, _), (_, fast_rounds, _) = results([timed("slow", 0.05), timed("fast", 0.0)], rounds=3, span=0.03)
+    assert runs == {"slow": 1, "fast": 3} and (slow_rounds, fast_rounds) == (1, 3)
