@@ -4,9 +4,10 @@ Usage: ``python benchmarks/run.py --out BENCHMARKS.md --rounds 3`` (``make bench
 stage_times`` runs just those and replaces their sections of the existing file (found by their docstring's first
 line). ``--rounds R`` runs every benchmark that times contenders through ``timing.interleaved`` R times in
 turn and writes the last round's tables, whose timings are those of all R rounds (timing.py); a benchmark that
-times nothing there runs once, and so does one whose first round took longer than ``--span`` seconds: its
-interleaved pairs already span minutes, the drift that rounds are there to cover (timing.py), and three rounds
-of the slowest would triple ``make bench``'s hour.
+times nothing there runs once, and a timed one runs another round only while its time in this run so far is
+under ``--span`` seconds: a benchmark whose rounds take minutes already has pairs that span minutes, the drift
+that rounds are there to cover (timing.py), and three rounds of the slowest would have made ``make bench`` last
+about 100 minutes instead of 43.
 The file ends with the repeatability section: each run-by-run ratio of the benchmarks just run against
 the same ratio in the file as it was before (compare_runs.py), so that two consecutive runs say whether
 they agree.
@@ -78,10 +79,10 @@ def counted(column: str, rounds: int) -> str:
 
 
 def results(benches: list, rounds: int = 1, span: float = float("inf")) -> list[tuple[dict, int, float]]:
-    """(result, rounds it ran, its wall time in s summed over them) of each benchmark: all of them in turn,
-    ``rounds`` times over, a benchmark that timed nothing through ``timing.interleaved`` in the first round, or
-    took longer than ``span`` seconds, only once; the last round's result is kept, its timings pooled over the
-    rounds (timing.py), so each benchmark's timings span the whole run."""
+    """(result, rounds it ran, its wall time in s summed over them) of each benchmark: all of them in turn, up to
+    ``rounds`` times over; a benchmark that timed nothing through ``timing.interleaved`` in the first round runs
+    only once, and one whose rounds so far took longer than ``span`` seconds in all runs no more. The last round's
+    result is kept, its timings pooled over the rounds (timing.py), so each benchmark's timings span the run."""
     out: dict[int, tuple[dict, int]] = {}
     seconds = [0.0] * len(benches)
     timed = set(range(len(benches)))
@@ -140,7 +141,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=1,
                         help="rounds of every timed benchmark, their timings pooled (default: %(default)s)")  # fmt: skip
     parser.add_argument("--span", type=float, default=180.0,
-                        help="a timed benchmark whose first round takes longer (s) runs once (default: %(default)s)")  # fmt: skip
+                        help="a timed benchmark runs another round only while its time so far is under this (s; default: %(default)s)")  # fmt: skip
     args = parser.parse_args()
     if args.rounds < 1:
         parser.error(f"--rounds must be at least 1, not {args.rounds}")
@@ -166,8 +167,8 @@ def main() -> None:
         f"Written by `make bench` (`python benchmarks/run.py --out {args.out} --rounds {args.rounds}`). Machine: {platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}. "
         "Each benchmark runs the peer it is compared with in the same run, on the same data. "
-        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py), but for those "
-        f"whose first round took longer than {args.span:.0f} s, which ran once (each section says). "
+        f"Timed benchmarks ran in up to {args.rounds} rounds, their timings pooled (benchmarks/timing.py); one ran "
+        f"another round only while its time so far was under {args.span:.0f} s (each section says how many). "
         f"The whole run took {(time.perf_counter() - start) / 60:.0f} min.",
         "",
         *body,

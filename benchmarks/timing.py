@@ -16,8 +16,8 @@ pairs, all within a minute, spanned far less (two consecutive runs agreed on 4 o
 ``run.py`` therefore runs the timed benchmarks R times in turn, and each :func:`interleaved` call
 returns its timings pooled with the same call's in the earlier rounds (:func:`begin_round` numbers
 the calls of a benchmark's run), so a contender's R × ``repeats`` timings, and the ratios taken pair
-by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10. A benchmark whose
-first round takes longer than run.py's ``--span`` runs once: its own pairs already span minutes.
+by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10. A benchmark runs
+another round only while its time so far is under run.py's ``--span``: pairs that take minutes span minutes.
 """
 
 from __future__ import annotations

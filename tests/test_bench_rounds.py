@@ -62,8 +62,8 @@ def test_the_count_is_rewritten_only_where_a_median_of_n_is_named():
     assert counted("peer / ours, run by run", 3) == "peer / ours, run by run"
 
 
-def test_a_timed_benchmark_slower_than_the_span_runs_once():
-    runs = {"slow": 0, "fast": 0}
+def test_a_timed_benchmark_runs_another_round_only_while_its_time_so_far_is_under_the_span():
+    runs = {"slow": 0, "medium": 0, "fast": 0}
 
     def timed(name, pause):
         def run():
@@ -74,5 +74,6 @@ def test_a_timed_benchmark_slower_than_the_span_runs_once():
 
         return types.SimpleNamespace(__name__=f"bench_{name}", __doc__=f"{name}.", run=run)
 
-    (_, slow_rounds, _), (_, fast_rounds, _) = results([timed("slow", 0.05), timed("fast", 0.0)], rounds=3, span=0.03)
-    assert runs == {"slow": 1, "fast": 3} and (slow_rounds, fast_rounds) == (1, 3)
+    benches = [timed("slow", 0.2), timed("medium", 0.1), timed("fast", 0.0)]
+    out = results(benches, rounds=3, span=0.19)  # medium: 0.1 s after one round, 0.2 s (> 0.19) after two
+    assert runs == {"slow": 1, "medium": 2, "fast": 3} and [r for _, r, _ in out] == [1, 2, 3]
