@@ -25,7 +25,7 @@ from holigrasp.sim.capture import simulate_capture
 from holigrasp.sim.scene import Light, Scene
 from holigrasp.sim.sensor import apply_depth_model
 
-from timing import conditions, ratio, spread
+from timing import conditions, pooled, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
 CATEGORIES = ["mug", "water_bottle", "cereal_box", "hammer", "teapot", "ball", "knife", "frying_pan"]
@@ -73,6 +73,7 @@ def run(repeats: int = 3) -> dict:
                     for name, value in (("peer", t1 - t0), ("render", t2 - t1), ("capture", t3 - t2),
                                         ("sensor", t4 - t3), ("mcap", t5 - t4)):  # fmt: skip
                         times[name].append(value)
+    times = pooled(times)  # with the earlier rounds' (run.py --rounds)
     fps = {name: 1.0 / float(np.median(v)) for name, v in times.items()}
     return {
         "title": f"Render throughput ({intr.width}x{intr.height}, {len(instances)} objects x {repeats})",
@@ -80,7 +81,7 @@ def run(repeats: int = 3) -> dict:
             "what",
             "time per frame (ms), median (min–max)",
             "frames per second",
-            "ratio to the peer, per pair",
+            "our time / the peer's, run by run",
         ],
         "rows": [
             ["pybullet TinyRenderer getCameraImage (peer)", spread(times["peer"], 1e3), fps["peer"], None],
@@ -99,8 +100,8 @@ def run(repeats: int = 3) -> dict:
             ["  of which: sensor model", spread(times["sensor"], 1e3), None, None],
             ["  of which: MCAP write", spread(times["mcap"], 1e3), None, None],
         ],  # fmt: skip
-        "notes": f"{len(times['peer'])} runs of each, the contenders in turn per run (peer, render, capture) after a "
-        f"warm-up frame per scene; ratios are run by run (our time over the peer's). The capture adds scene "
+        "notes": f"{len(times['peer'])} runs of each (the rounds of run.py pooled), the contenders in turn per run "
+        f"(peer, render, capture) after a warm-up frame per scene; ratios are run by run (our time over the peer's). The capture adds scene "
         f"construction and {params.settle_steps} physics steps. The render stage runs {params.workers} worker "
         f"processes. {conditions()}.",
     }

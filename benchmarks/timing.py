@@ -66,12 +66,19 @@ def interleaved(
                 for _ in range(calls[name]):
                     fn()
                 times[name].append((time.perf_counter() - start) / calls[name])
+    return pooled(times)
+
+
+def pooled(times: dict[str, list[float]]) -> dict[str, list[float]]:
+    """``times`` (seconds per contender) after the same call's timings in the earlier rounds, as :func:`interleaved`
+    returns its own; for a benchmark that times its contenders in its own loop (bench_render: three contenders
+    per scene). Outside a round begun by :func:`begin_round`, ``times`` as they are."""
     if _place[0] is None:
         return times
-    key = (_place[0], _place[1], tuple(contenders))
+    key = (_place[0], _place[1], tuple(times))
     _place[1] += 1
-    pool = _pools.setdefault(key, {name: [] for name in contenders})
-    for name in contenders:
+    pool = _pools.setdefault(key, {name: [] for name in times})
+    for name in times:
         pool[name] += times[name]
     return {name: list(values) for name, values in pool.items()}
 

@@ -77,3 +77,13 @@ def test_a_timed_benchmark_runs_another_round_only_while_its_time_so_far_is_unde
     benches = [timed("slow", 0.2), timed("medium", 0.1), timed("fast", 0.0)]
     out = results(benches, rounds=3, span=0.19)  # medium: 0.1 s after one round, 0.2 s (> 0.19) after two
     assert runs == {"slow": 1, "medium": 2, "fast": 3} and [r for _, r, _ in out] == [1, 2, 3]
+
+
+def test_a_benchmarks_own_timings_pool_over_rounds_as_interleaveds_do():
+    assert timing.pooled({"ours": [1.0]}) == {"ours": [1.0]}  # outside a round: as they are
+    for round_ in range(3):
+        timing.begin_round("bench_own_loop")
+        first = timing.pooled({"ours": [float(round_)], "peer": [10.0 + round_]})
+        second = timing.pooled({"ours": [100.0 + round_]})  # the benchmark's second call: a pool of its own
+    assert first == {"ours": [0.0, 1.0, 2.0], "peer": [10.0, 11.0, 12.0]} and second == {"ours": [100.0, 101.0, 102.0]}
+    assert timing.calls_made() == 2
