@@ -5,7 +5,8 @@ unlabelled experiment, in turn) on two spawned worker processes taking one job a
 stage runs them: once inside :func:`holigrasp.gplvm.compilation_cache.shared_compilation_cache`
 (the stage) and once without it (the peer: each worker compiles every problem shape itself, as the
 stage did before). Every run starts cold, with new processes and a new cache directory, so no
-warm-up run is needed; the two take turns, 3 runs each per round of run.py, and the ratio is taken run by run. Both
+warm-up run is needed; the two take turns, 3 runs each in all, shared among the rounds of run.py, and the ratio is
+taken run by run. Both
 must return the same rows.
 """
 
@@ -19,9 +20,10 @@ from holigrasp.gplvm.compilation_cache import shared_compilation_cache
 from holigrasp.parallel import parallel_map
 from holigrasp.params import load_params
 
-from timing import conditions, interleaved, ratio, spread
+from timing import conditions, interleaved, per_round, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
+RUNS = 3  # timed runs of each contender in all, shared among the rounds of run.py (timing.per_round)
 sys.path.insert(0, str(ROOT / "stages"))
 
 from uci_clustering import clustering_jobs, evaluate_job, run_order  # noqa: E402
@@ -43,12 +45,12 @@ def run() -> dict:
 
         return call
 
-    times = interleaved({PEER: contender(PEER, False), OURS: contender(OURS, True)}, repeats=3, warmup=0)
+    times = interleaved({PEER: contender(PEER, False), OURS: contender(OURS, True)}, repeats=per_round(RUNS), warmup=0)
     if rows[PEER] != rows[OURS]:
         raise AssertionError("the shared cache changed the clustering rows")
     return {
         "title": f"uci_clustering with a shared JAX compilation cache ({JOBS} Wine jobs, 2 workers)",
-        "columns": ["what", "seconds, median (min–max) of 3 cold runs", "peer / ours, run by run"],
+        "columns": ["what", f"seconds, median (min–max) of {per_round(RUNS)} cold runs", "peer / ours, run by run"],
         "rows": [[PEER, spread(times[PEER]), ""], [OURS, spread(times[OURS]), ratio(times[PEER], times[OURS])]],
         "notes": f"Identical rows from both. Each worker pins itself to one BLAS thread. {conditions()}.",
     }

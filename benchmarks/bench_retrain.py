@@ -7,7 +7,8 @@ full protocol is 1150) for time, with 2 local worker processes against a 2-worke
 stage starts it); both write byte-identical results (checked). (2) The ``retrain`` flow on the
 project when nothing changed (empty inbox; a dry run that saves no experiment) against a plain
 no-op ``dvc repro``, with a temporary Prefect server already running (Prefect's test harness, its
-start-up not counted): the difference is the flow's scheduling overhead (target under 15 s).
+start-up not counted): the difference is the flow's scheduling overhead (target under 15 s). Each
+contender runs 3 times in all, the runs shared among the rounds of run.py.
 """
 
 from __future__ import annotations
@@ -21,9 +22,10 @@ from pathlib import Path
 
 import yaml
 
-from timing import conditions, interleaved, ratio, spread
+from timing import conditions, interleaved, per_round, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
+RUNS = 3  # timed runs of each contender in all, shared among the rounds of run.py (timing.per_round)
 DATA = ROOT / "data"
 
 
@@ -59,7 +61,7 @@ def run() -> dict:
         paths[name].write_text(yaml.safe_dump(raw, sort_keys=False), encoding="utf-8")
         (scratch / name).mkdir()
     stage_times = interleaved({name: (lambda n=name: _affordance_run(paths[n], scratch / n)) for name in paths},
-                              repeats=3, warmup=0)  # fmt: skip
+                              repeats=per_round(RUNS), warmup=0)  # fmt: skip
     same = len({hashlib.sha256((scratch / n / "results.parquet").read_bytes()).hexdigest() for n in paths}) == 1
 
     os.environ.setdefault("PREFECT_HOME", str(scratch / "prefect"))
@@ -71,7 +73,7 @@ def run() -> dict:
 
     with prefect_test_harness(server_startup_timeout=120):
         flow_times = interleaved({"dvc": _dvc_noop, "flow": lambda: retrain(root=str(ROOT), save_experiment=False)},
-                                 repeats=3, warmup=1)  # fmt: skip
+                                 repeats=per_round(RUNS), warmup=1)  # fmt: skip
     overhead = [f - d for f, d in zip(flow_times["flow"], flow_times["dvc"], strict=True)]
     rows = [
         ["affordances stage (92 fits), 2 local processes (peer)", "s", spread(stage_times["local"]), ""],
@@ -84,7 +86,7 @@ def run() -> dict:
     ]  # fmt: skip
     return {
         "title": "Retraining: Dask LocalCluster against local processes; the Prefect flow around a no-op dvc repro",
-        "columns": ["what", "unit", "median (min–max) of 3 interleaved runs", "ours / peer, run by run"],
+        "columns": ["what", "unit", f"median (min–max) of {per_round(RUNS)} interleaved runs", "ours / peer, run by run"],
         "rows": rows,
         "notes": (f"Results of the two executors byte-identical: {same}. Target for the overhead: under 15 s. "
                   f"{conditions()} (the stage's workers pin their own threads)."),

@@ -3,8 +3,9 @@
 Same data in one run: Iris, Wine, Vowel and Balance, and Breast Cancer (which the project never
 tuned on), 5 random stratified 70/30 splits each,
 standardised on the training part; both LMNNs learn the full metric with k = 3 and a 3-NN
-classifier scores the test part. Time is the total fit time over the splits, the two LMNNs taking
-turns (timing.py: a warm-up, then 3 runs each per round of run.py, the ratio run by run). Below the table,
+classifier scores the test part. Time is one fit, the two LMNNs taking turns on the same split
+(timing.py: a warm-up fit, then 5 each per round of run.py, the splits in turn, the ratio run by run; a
+timed unit of all five splits took minutes, and its three pairs in a round were too few to repeat). Below the table,
 Tables 0.3 and 0.4 as the ``uci_metric`` stage measured them (``data/uci/results.parquet``,
 written by ``make repro``) beside the thesis.
 """
@@ -29,6 +30,7 @@ from holigrasp.report.uci_section import accuracy_table, dimension_table
 from timing import conditions, interleaved, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
+REPEATS = 5  # timed fits of each contender per round of run.py, after a warm-up fit (the splits in turn)
 RESULTS = ROOT / "data" / "uci" / "results.parquet"
 SPLITS = 5
 
@@ -50,14 +52,18 @@ def _dataset_row(name: str, ml) -> list:
         scaler = StandardScaler().fit(X[train])
         parts.append((scaler.transform(X[train]), scaler.transform(X[test]), y[train], y[test]))
     makers = {"ours": lambda: LMNN(k=3), "peer": lambda: ml.LMNN(n_neighbors=3, random_state=0)}
-    fitted: dict[str, list] = {}
+    fitted: dict[str, list] = {who: [None] * SPLITS for who in makers}
+    calls = dict.fromkeys(makers, 0)
 
-    def fit_all(who: str) -> None:  # one contender's fits over the splits (the timed unit)
+    def fit_next(who: str) -> None:  # the timed unit: one contender's fit on the next split, the two in step
+        Xa, _, ya, _ = parts[calls[who] % SPLITS]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            fitted[who] = [makers[who]().fit(Xa, ya) for Xa, _, ya, _ in parts]
+            fitted[who][calls[who] % SPLITS] = makers[who]().fit(Xa, ya)
+        calls[who] += 1
 
-    times = interleaved({who: (lambda w=who: fit_all(w)) for who in makers}, repeats=3)
+    # One call per timing (min_seconds=0), so that the i-th timings of the two are on the same split.
+    times = interleaved({who: (lambda w=who: fit_next(w)) for who in makers}, repeats=REPEATS, min_seconds=0.0)
     accuracy = {who: [KNeighborsClassifier(3).fit(m.transform(Xa), ya).score(m.transform(Xb), yb)
                       for m, (Xa, Xb, ya, yb) in zip(fitted[who], parts, strict=True)] for who in makers}  # fmt: skip
     return [f"{name} {X.shape}", spread(times["ours"]), spread(times["peer"]), ratio(times["peer"], times["ours"]),
@@ -79,15 +85,15 @@ def run() -> dict:
     else:
         notes = f"{RESULTS} is missing: run `make repro` for the Table 0.3/0.4 comparison."
     notes = (
-        f"Both fitted in turn, a warm-up then 3 timed runs each per round (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
+        f"Both fitted in turn, a warm-up fit then {REPEATS} timed fits each per round, the splits in turn (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
         + notes
     )
     return {
         "title": "LMNN on UCI data: holigrasp against metric-learn",
         "columns": [
             "dataset",
-            "ours (s), median (min–max) of 3",
-            "metric-learn (s), median (min–max) of 3",
+            f"ours (s per fit), median (min–max) of {REPEATS}",
+            f"metric-learn (s per fit), median (min–max) of {REPEATS}",
             "metric-learn / ours, run by run",
             "ours acc. %",
             "metric-learn acc. %",

@@ -4,10 +4,8 @@ Usage: ``python benchmarks/run.py --out BENCHMARKS.md --rounds 3`` (``make bench
 stage_times`` runs just those and replaces their sections of the existing file (found by their docstring's first
 line). ``--rounds R`` runs every benchmark that times contenders through ``timing.interleaved`` R times in
 turn and writes the last round's tables, whose timings are those of all R rounds (timing.py); a benchmark that
-times nothing there runs once, and a timed one runs another round only while its time in this run so far is
-under ``--span`` seconds: a benchmark whose rounds take minutes already has pairs that span minutes, the drift
-that rounds are there to cover (timing.py), and three rounds of the slowest would have made ``make bench`` last
-about 100 minutes instead of 43.
+times nothing there runs once. A benchmark whose runs take minutes shares them among the rounds
+(``timing.per_round``), so that three rounds do not triple its time.
 The file ends with the repeatability section: each run-by-run ratio of the benchmarks just run against
 the same ratio in the file as it was before (compare_runs.py), so that two consecutive runs say whether
 they agree.
@@ -78,11 +76,11 @@ def counted(column: str, rounds: int) -> str:
     return re.sub(r"median \(min–max\) of (\d+)", lambda m: f"median (min–max) of {rounds} × {m[1]}", column)
 
 
-def results(benches: list, rounds: int = 1, span: float = float("inf")) -> list[tuple[dict, int, float]]:
-    """(result, rounds it ran, its wall time in s summed over them) of each benchmark: all of them in turn, up to
-    ``rounds`` times over; a benchmark that timed nothing through ``timing.interleaved`` in the first round runs
-    only once, and one whose rounds so far took longer than ``span`` seconds in all runs no more. The last round's
-    result is kept, its timings pooled over the rounds (timing.py), so each benchmark's timings span the run."""
+def results(benches: list, rounds: int = 1) -> list[tuple[dict, int, float]]:
+    """(result, rounds it ran, its wall time in s summed over them) of each benchmark: all of them in turn,
+    ``rounds`` times over, a benchmark that timed nothing through ``timing.interleaved`` in the first round only
+    once; the last round's result is kept, its timings pooled over the rounds (timing.py), so each benchmark's
+    timings span the whole run."""
     out: dict[int, tuple[dict, int]] = {}
     seconds = [0.0] * len(benches)
     timed = set(range(len(benches)))
@@ -90,12 +88,12 @@ def results(benches: list, rounds: int = 1, span: float = float("inf")) -> list[
         for i, bench in enumerate(benches):
             if round_ and i not in timed:
                 continue
-            timing.begin_round(bench.__name__)
+            timing.begin_round(bench.__name__, rounds)
             start = time.perf_counter()
             result = bench.run()
             seconds[i] += time.perf_counter() - start
             print(f"{result['title']} (round {round_ + 1}, {seconds[i]:.0f} s so far)", file=sys.stderr)
-            if not timing.calls_made() or seconds[i] > span:
+            if not timing.calls_made():
                 timed.discard(i)
             out[i] = (result, round_ + 1)
     return [(*out[i], seconds[i]) for i in range(len(benches))]
@@ -140,26 +138,22 @@ def main() -> None:
                         help="run only these benchmark modules and replace their sections of --out")  # fmt: skip
     parser.add_argument("--rounds", type=int, default=1,
                         help="rounds of every timed benchmark, their timings pooled (default: %(default)s)")  # fmt: skip
-    parser.add_argument("--span", type=float, default=180.0,
-                        help="a timed benchmark runs another round only while its time so far is under this (s; default: %(default)s)")  # fmt: skip
     args = parser.parse_args()
     if args.rounds < 1:
         parser.error(f"--rounds must be at least 1, not {args.rounds}")
-    if args.span <= 0:
-        parser.error(f"--span must be positive, not {args.span}")
     previous = args.out.read_text(encoding="utf-8") if args.out.is_file() else None
     if args.only:
         if not args.out.is_file():
             parser.error(f"--only replaces sections of an existing {args.out}; run without --only first")
         text = args.out.read_text(encoding="utf-8")
         chosen = [b for b in BENCHMARKS if b.__name__ in args.only]
-        for bench, (result, rounds, seconds) in zip(chosen, results(chosen, args.rounds, args.span), strict=True):
+        for bench, (result, rounds, seconds) in zip(chosen, results(chosen, args.rounds), strict=True):
             text = spliced(text, bench, section(bench, result, rounds, seconds))
         args.out.write_text(with_agreement(text, previous, [marker(b) for b in chosen]), encoding="utf-8")
         return
     start = time.perf_counter()
     body: list[str] = []
-    for bench, (result, rounds, seconds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds, args.span), strict=True):
+    for bench, (result, rounds, seconds) in zip(BENCHMARKS, results(BENCHMARKS, args.rounds), strict=True):
         body += section(bench, result, rounds, seconds)
     lines = [
         "# Benchmarks",
@@ -167,8 +161,7 @@ def main() -> None:
         f"Written by `make bench` (`python benchmarks/run.py --out {args.out} --rounds {args.rounds}`). Machine: {platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}. "
         "Each benchmark runs the peer it is compared with in the same run, on the same data. "
-        f"Timed benchmarks ran in up to {args.rounds} rounds, their timings pooled (benchmarks/timing.py); one ran "
-        f"another round only while its time so far was under {args.span:.0f} s (each section says how many). "
+        f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py). "
         f"The whole run took {(time.perf_counter() - start) / 60:.0f} min.",
         "",
         *body,

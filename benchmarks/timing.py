@@ -16,8 +16,10 @@ pairs, all within a minute, spanned far less (two consecutive runs agreed on 4 o
 ``run.py`` therefore runs the timed benchmarks R times in turn, and each :func:`interleaved` call
 returns its timings pooled with the same call's in the earlier rounds (:func:`begin_round` numbers
 the calls of a benchmark's run), so a contender's R × ``repeats`` timings, and the ratios taken pair
-by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10. A benchmark runs
-another round only while its time so far is under run.py's ``--span``: pairs that take minutes span minutes.
+by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10. A benchmark whose
+runs take minutes shares its runs among the rounds (:func:`per_round`): run in one round, such benchmarks
+(LMNN against metric-learn on UCI, the compilation cache's cold runs, retraining) agreed with the next
+run on 3 of their 8 ratios, while those pooled over rounds agreed on 19 of 20.
 """
 
 from __future__ import annotations
@@ -32,12 +34,20 @@ from threadpoolctl import threadpool_info, threadpool_limits
 
 _pools: dict[tuple, dict[str, list[float]]] = {}  # (benchmark, call number, contenders) -> timings of every round
 _place: list = [None, 0]  # the benchmark now running and how many interleaved() calls it has made in this round
+_rounds = [1]  # how many rounds the run under way has (run.py)
 
 
-def begin_round(benchmark: str) -> None:
-    """Start a run of ``benchmark`` (run.py): its interleaved() calls are numbered from 0 again, so the n-th call of
-    every round adds to the same pool."""
+def begin_round(benchmark: str, rounds: int = 1) -> None:
+    """Start a run of ``benchmark`` (run.py), one of ``rounds``: its interleaved() calls are numbered from 0 again, so
+    the n-th call of every round adds to the same pool."""
     _place[:] = [benchmark, 0]
+    _rounds[0] = rounds
+
+
+def per_round(total: int) -> int:
+    """How many of the ``total`` timed runs a slow benchmark wants in all to take in each round (at least one): the
+    rounds share them, so its runs span the whole run without multiplying its minutes."""
+    return max(1, math.ceil(total / _rounds[0]))
 
 
 def calls_made() -> int:

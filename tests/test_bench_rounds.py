@@ -62,21 +62,22 @@ def test_the_count_is_rewritten_only_where_a_median_of_n_is_named():
     assert counted("peer / ours, run by run", 3) == "peer / ours, run by run"
 
 
-def test_a_timed_benchmark_runs_another_round_only_while_its_time_so_far_is_under_the_span():
-    runs = {"slow": 0, "medium": 0, "fast": 0}
+def test_a_slow_benchmark_shares_its_runs_among_the_rounds():
+    seen = []
 
-    def timed(name, pause):
-        def run():
-            runs[name] += 1
-            time.sleep(pause)
-            timing.interleaved({"ours": lambda: None, "peer": lambda: None}, repeats=1, warmup=0)
-            return {"title": name, "columns": ["what"], "rows": [], "notes": ""}
+    def run():
+        repeats = timing.per_round(3)
+        times = timing.interleaved({"ours": lambda: None, "peer": lambda: None}, repeats=repeats, warmup=0)
+        seen.append((repeats, len(times["ours"])))
+        return {"title": "S", "columns": [f"s, median (min–max) of {repeats}"], "rows": [], "notes": ""}
 
-        return types.SimpleNamespace(__name__=f"bench_{name}", __doc__=f"{name}.", run=run)
-
-    benches = [timed("slow", 0.2), timed("medium", 0.1), timed("fast", 0.0)]
-    out = results(benches, rounds=3, span=0.19)  # medium: 0.1 s after one round, 0.2 s (> 0.19) after two
-    assert runs == {"slow": 1, "medium": 2, "fast": 3} and [r for _, r, _ in out] == [1, 2, 3]
+    slow = types.SimpleNamespace(__name__="bench_slow", __doc__="Slow.", run=run)
+    ((result, rounds, _),) = results([slow], rounds=3)
+    assert seen == [(1, 1), (1, 2), (1, 3)]  # one run per round, pooled: three in all, as in a single round
+    assert "| s, median (min–max) of 3 × 1 |" in section(slow, result, rounds)
+    assert timing.per_round(3) == 1 and timing.per_round(5) == 2
+    timing.begin_round("bench_alone")
+    assert timing.per_round(3) == 3  # a run of one round takes them all
 
 
 def test_a_benchmarks_own_timings_pool_over_rounds_as_interleaveds_do():
