@@ -16,10 +16,11 @@ pairs, all within a minute, spanned far less (two consecutive runs agreed on 4 o
 ``run.py`` therefore runs the timed benchmarks R times in turn, and each :func:`interleaved` call
 returns its timings pooled with the same call's in the earlier rounds (:func:`begin_round` numbers
 the calls of a benchmark's run), so a contender's R × ``repeats`` timings, and the ratios taken pair
-by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10. A benchmark whose
-runs take minutes shares its runs among the rounds (:func:`per_round`): run in one round, such benchmarks
-(LMNN against metric-learn on UCI, the compilation cache's cold runs, retraining) agreed with the next
-run on 3 of their 8 ratios, while those pooled over rounds agreed on 19 of 20.
+by pair, span the whole run. With three rounds two consecutive runs agreed on 9 of 10. Run in one round
+only, the benchmarks whose runs take minutes (LMNN against metric-learn on UCI, the compilation cache's
+cold runs, retraining) agreed with the next full run on 3 of their 8 ratios, while those pooled over
+rounds agreed on 19 of 20: so each runs in every round, either timing a smaller unit (bench_uci: one
+split's fit, 5 of 5 then) or sharing its runs among the rounds (:func:`per_round`).
 """
 
 from __future__ import annotations
