@@ -7,8 +7,9 @@ full protocol is 1150) for time, with 2 local worker processes against a 2-worke
 stage starts it); both write byte-identical results (checked). (2) The ``retrain`` flow on the
 project when nothing changed (empty inbox; a dry run that saves no experiment) against a plain
 no-op ``dvc repro``, with a temporary Prefect server already running (Prefect's test harness, its
-start-up not counted): the difference is the flow's scheduling overhead (target under 15 s). Each
-contender runs 3 times in all, the runs shared among the rounds of run.py.
+start-up not counted): the difference is the flow's scheduling overhead (target under 15 s). The stage
+runs take a minute each, so each executor runs 3 times in all, shared among the rounds of run.py; the flow
+and dvc repro take seconds and run 3 times in every round.
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ import yaml
 from timing import conditions, interleaved, per_round, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = 3  # timed runs of each contender in all, shared among the rounds of run.py (timing.per_round)
+RUNS = 3  # timed stage runs of each executor in all, shared among the rounds of run.py (timing.per_round)
+FLOW_REPEATS = 3  # timed runs of the flow and of dvc repro per round (seconds each, so every round takes 3)
 DATA = ROOT / "data"
 
 
@@ -73,7 +75,7 @@ def run() -> dict:
 
     with prefect_test_harness(server_startup_timeout=120):
         flow_times = interleaved({"dvc": _dvc_noop, "flow": lambda: retrain(root=str(ROOT), save_experiment=False)},
-                                 repeats=per_round(RUNS), warmup=1)  # fmt: skip
+                                 repeats=FLOW_REPEATS, warmup=1)  # fmt: skip
     overhead = [f - d for f, d in zip(flow_times["flow"], flow_times["dvc"], strict=True)]
     rows = [
         ["affordances stage (92 fits), 2 local processes (peer)", "s", spread(stage_times["local"]), ""],
@@ -86,8 +88,10 @@ def run() -> dict:
     ]  # fmt: skip
     return {
         "title": "Retraining: Dask LocalCluster against local processes; the Prefect flow around a no-op dvc repro",
-        "columns": ["what", "unit", f"median (min–max) of {per_round(RUNS)} interleaved runs", "ours / peer, run by run"],
+        "columns": ["what", "unit", "median (min–max) of the interleaved runs", "ours / peer, run by run"],
         "rows": rows,
-        "notes": (f"Results of the two executors byte-identical: {same}. Target for the overhead: under 15 s. "
+        "notes": (f"{len(stage_times['local'])} stage runs of each executor, {len(flow_times['flow'])} runs of the "
+                  f"flow and of dvc repro. Results of the two executors byte-identical: {same}. Target for the "
+                  "overhead: under 15 s. "
                   f"{conditions()} (the stage's workers pin their own threads)."),
     }  # fmt: skip
