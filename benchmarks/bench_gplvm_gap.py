@@ -9,7 +9,7 @@ inducing point per cluster and cross-validates standardisation); each row below 
 thing: the prior strength β, the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
 standardisation, the latent dimension, the latent prior p(X) (eq. 36: none, or N(0, α⁻¹ I)), the kernel's
 starting noise and lengthscale, the kernel (the ARD RBF, or with a bias and an ARD linear term added, as
-Lawrence's FGPLVM and GPy build theirs), and how a model's clusters are read out — through the
+Lawrence's FGPLVM and GPy build theirs, or the isotropic RBF with one lengthscale, GPy's default), and how a model's clusters are read out — through the
 inducing points (ours), by k-means or by a full-covariance GMM (the baselines' GMM) on the latent
 points (as a GPy user would, and as the thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the
 reference the thesis's numbers agree with. Quality, not speed: one run, the time of each row beside it.
@@ -37,7 +37,8 @@ from holigrasp.seeding import rng_for
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = "labelled_30_70"
 BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
-        "latent": 2, "readout": "inducing", "latent_precision": 0.0, "init_noise": 0.1, "init_lengthscale": 1.0, "kernel": "rbf"}  # fmt: skip
+        "latent": 2, "readout": "inducing", "latent_precision": 0.0, "init_noise": 0.1, "init_lengthscale": 1.0, "kernel": "rbf",
+        "ard": True}  # fmt: skip
 VARIANTS = [
     ("CGPLVM as the stage fitted it before (β = 1, 2 inducing points per cluster, standardised)", {}),
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
@@ -45,6 +46,10 @@ VARIANTS = [
     ("CGPLVM, k-means on the latent points", {"readout": "kmeans"}),
     ("plain GP-LVM (β = 0), a full-covariance GMM on the latent points", {"beta": 0.0, "readout": "gmm"}),
     ("1 inducing point per cluster, a full-covariance GMM on the latent points", {"inducing": 1, "readout": "gmm"}),
+    (
+        "1 inducing point per cluster, a full-covariance GMM on the latent points, not standardised",
+        {"inducing": 1, "readout": "gmm", "standardise": False},
+    ),
     ("β = 0.1", {"beta": 0.1}),
     ("β = 10", {"beta": 10.0}),
     ("β = 100", {"beta": 100.0}),
@@ -75,6 +80,12 @@ VARIANTS = [
     ("kernel RBF + bias, 1 inducing point per cluster", {"kernel": "rbf+bias", "inducing": 1}),
     ("kernel RBF + ARD linear + bias", {"kernel": "rbf+linear+bias"}),
     ("kernel RBF + ARD linear + bias, 1 inducing point per cluster", {"kernel": "rbf+linear+bias", "inducing": 1}),
+    ("isotropic RBF (one lengthscale, GPy's RBF default)", {"ard": False}),
+    ("isotropic RBF, 1 inducing point per cluster", {"ard": False, "inducing": 1}),
+    (
+        "isotropic RBF, 1 inducing point per cluster, not standardised",
+        {"ard": False, "inducing": 1, "standardise": False},
+    ),
 ]
 
 
@@ -90,7 +101,7 @@ def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
         model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"] * k, beta=setting["beta"],
                        latent_precision=setting["latent_precision"], n_restarts=setting["n_restarts"],
                        linkage=setting["linkage"], init=setting["init"], init_noise=setting["init_noise"],
-                       init_lengthscale=setting["init_lengthscale"], kernel=setting["kernel"],
+                       init_lengthscale=setting["init_lengthscale"], kernel=setting["kernel"], ard=setting["ard"],
                        random_state=seed).fit(Yt)  # fmt: skip
         if setting["readout"] in ("kmeans", "gmm"):
             readout = (KMeans(k, n_init=10, random_state=seed) if setting["readout"] == "kmeans"

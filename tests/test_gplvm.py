@@ -68,15 +68,66 @@ def test_gradient_matches_finite_differences_with_the_optional_kernel_terms(kern
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
 
+def test_isotropic_gradient_matches_finite_differences_and_ties_the_lengthscales():
+    """ard=False: one log ℓ in the vector, its derivative the sum of the ARD objective's over the q lengthscales."""
+    rng = np.random.default_rng(3)
+    n, m, q, d = 12, 4, 2, 3
+    Y = rng.normal(size=(n, d))
+    X, Z = rng.normal(size=(n, q)), rng.normal(size=(m, q))
+    theta = _Layout.pack(X, Z, 0.3, np.array([0.1]), -1.0)
+    fun = _compiled_objective(n, m, q, ard=False)
+    value, grad = fun(theta, Y, 1.5, 0.0, 1e-6)
+    eps = 1e-6
+    numeric = np.array([
+        (float(fun(theta + eps * e, Y, 1.5, 0.0, 1e-6)[0]) - float(fun(theta - eps * e, Y, 1.5, 0.0, 1e-6)[0]))
+        / (2 * eps)
+        for e in np.eye(len(theta))
+    ])  # fmt: skip
+    assert len(theta) == _Layout(n, m, q, ard=False).size == n * q + m * q + 3
+    assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
+    ard_value, ard_grad = _compiled_objective(n, m, q)(
+        _Layout.pack(X, Z, 0.3, np.full(q, 0.1), -1.0), Y, 1.5, 0.0, 1e-6
+    )
+    start = n * q + m * q + 1
+    assert float(value) == pytest.approx(float(ard_value), rel=1e-12)
+    assert float(grad[start]) == pytest.approx(float(np.sum(ard_grad[start : start + q])), rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_isotropic_bound_equals_gpy_rbf_without_ard(seed):
+    GPy = pytest.importorskip("GPy")
+    rng = np.random.default_rng(20 + seed)
+    Y = rng.normal(size=(30, 4))
+    X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
+    variance, lengthscale, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(), 0.1 + rng.uniform()
+    kernel = GPy.kern.RBF(2, ARD=False, variance=variance, lengthscale=lengthscale)
+    model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
+    model.Z[:] = Z
+    model.likelihood.variance = noise
+    ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log([lengthscale]), np.log(noise), jitter=1e-8))
+    assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
+
+
+def test_an_isotropic_fit_keeps_one_lengthscale_and_finds_the_clusters():
+    Y, y = blobs()
+    model = CGPLVM(3, n_inducing=3, n_restarts=1, ard=False, random_state=0).fit(Y)
+    ard = CGPLVM(3, n_inducing=3, n_restarts=1, random_state=0).fit(Y)
+    assert model.lengthscales_.shape == (2,) and model.lengthscales_[0] == model.lengthscales_[1]
+    assert ard.lengthscales_[0] != ard.lengthscales_[1]
+    assert adjusted_mutual_info_score(y, model.labels_) > 0.9
+    assert adjusted_mutual_info_score(y[::5], model.predict(Y[::5])) > 0.9
+
+
+@pytest.mark.parametrize("ard", [True, False])
 @pytest.mark.parametrize("kernel", ["rbf", "rbf+bias", "rbf+linear", "rbf+linear+bias"])
-def test_the_layout_unpacks_what_it_packed(kernel):
+def test_the_layout_unpacks_what_it_packed(kernel, ard):
     rng = np.random.default_rng(2)
     n, m, q = 5, 3, 2
     bias, linear = kernel_terms(kernel)
-    parts = (rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, rng.normal(size=q), -1.0,
+    parts = (rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, rng.normal(size=q if ard else 1), -1.0,
              0.7 if bias else None, rng.normal(size=q) if linear else None)  # fmt: skip
     theta = _Layout.pack(*parts)
-    layout = _Layout(n, m, q, bias, linear)
+    layout = _Layout(n, m, q, bias, linear, ard)
     assert len(theta) == layout.size
     for got, want in zip(layout.unpack(theta), parts, strict=True):
         assert (got is None) == (want is None)
@@ -249,6 +300,7 @@ def test_the_prior_decorrelates_the_inducing_points():
         ({"init_noise": 0.0}, "init_noise"),
         ({"init_lengthscale": -1.0}, "init_lengthscale"),
         ({"kernel": "matern"}, "kernel"),
+        ({"ard": "yes"}, "ard"),
     ],
 )
 def test_bad_parameters_are_named(params, message):

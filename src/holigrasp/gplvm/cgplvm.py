@@ -21,6 +21,7 @@ Choices where the thesis is silent or ambiguous:
   The clusters are read from the RBF part alone, which measures how near two latent points lie: a
   bias adds one constant to every entry and a linear term grows with the distance from the origin.
   With the RBF alone this is the whole kernel.
+  ``ard=False`` ties the RBF's lengthscales into one (the isotropic RBF, GPy's default).
 * Cluster assignment (hard): each point to the inducing point its kernel row K_nM is largest
   for. Soft: per cluster the largest kernel value to its inducing points, normalised over the
   clusters (so the soft and hard assignments agree on the most likely cluster).
@@ -85,24 +86,26 @@ def kernel_terms(name: str) -> tuple[bool, bool]:
 class _Layout:
     """Packing of (X, Z, log s², log ℓ, log σ²[, log b][, log w]) into one flat vector.
 
-    The optional kernel terms (``bias``: b, ``linear``: w of length q) come last, so the RBF's layout is
-    the same with or without them.
+    log ℓ has q entries for the ARD RBF and one for the isotropic RBF (``ard=False``; the kernel
+    functions broadcast it over the q latent dimensions). The optional kernel terms (``bias``: b,
+    ``linear``: w of length q) come last, so the RBF's layout is the same with or without them.
     """
 
-    def __init__(self, n: int, m: int, q: int, bias: bool = False, linear: bool = False):
+    def __init__(self, n: int, m: int, q: int, bias: bool = False, linear: bool = False, ard: bool = True):
         self.n, self.m, self.q, self.bias, self.linear = n, m, q, bias, linear
-        self.size = n * q + m * q + 1 + q + 1 + int(bias) + q * int(linear)
+        self.lengthscales = q if ard else 1
+        self.size = n * q + m * q + 1 + self.lengthscales + 1 + int(bias) + q * int(linear)
 
     def unpack(self, theta):
         """(X, Z, log s², log ℓ, log σ², log b or None, log w or None)."""
-        n, m, q = self.n, self.m, self.q
+        n, m, q, ell = self.n, self.m, self.q, self.lengthscales
         X = theta[: n * q].reshape(n, q)  # a method, so NumPy stays NumPy and a traced array stays traced
         Z = theta[n * q : n * q + m * q].reshape(m, q)
         rest = theta[n * q + m * q :]
-        extra = rest[2 + q :]
+        extra = rest[2 + ell :]
         log_bias = extra[0] if self.bias else None
         log_linear = extra[int(self.bias) : int(self.bias) + q] if self.linear else None
-        return X, Z, rest[0], rest[1 : 1 + q], rest[1 + q], log_bias, log_linear
+        return X, Z, rest[0], rest[1 : 1 + ell], rest[1 + ell], log_bias, log_linear
 
     @staticmethod
     def pack(X, Z, log_variance, log_lengthscales, log_noise, log_bias=None, log_linear=None) -> np.ndarray:
@@ -111,14 +114,14 @@ class _Layout:
 
 
 @lru_cache(maxsize=64)
-def _compiled_objective(n: int, m: int, q: int, bias: bool = False, linear: bool = False):
+def _compiled_objective(n: int, m: int, q: int, bias: bool = False, linear: bool = False, ard: bool = True):
     """jit-compiled ``(theta, Y, beta, latent_precision, jitter) -> (−objective, gradient)`` for one problem shape
-    and kernel (:class:`_Layout`'s ``bias`` and ``linear`` terms).
+    and kernel (:class:`_Layout`'s ``bias`` and ``linear`` terms, and ``ard``).
 
     The objective is F (eq. 30) + log p(Z) (eq. 38) + log p(X) (eq. 36); β and α are traced, so every
     prior strength shares one compilation.
     """
-    layout = _Layout(n, m, q, bias, linear)
+    layout = _Layout(n, m, q, bias, linear, ard)
 
     def negative(theta, Y, beta, latent_precision, jitter):
         X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(theta)
@@ -272,6 +275,10 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
     kernel : {'rbf', 'rbf+bias', 'rbf+linear', 'rbf+linear+bias'}, default='rbf'
         The GP's kernel: the ARD RBF, optionally plus a bias b and an ARD linear term Σ_j w_j x_j z_j
         (:func:`holigrasp.gplvm.bound.kernel`), both starting at 0.1 s² (per latent dimension for w).
+    ard : bool, default=True
+        One RBF lengthscale per latent dimension (automatic relevance determination); False: one shared
+        lengthscale, the isotropic RBF (GPy's ``RBF`` without ``ARD``, the kernel its ``SparseGPLVM``
+        builds when given none). ``lengthscales_`` has q entries either way.
     random_state : int, RandomState or None
 
     Attributes
@@ -297,12 +304,13 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "init_lengthscale": [Interval(Real, 0, None, closed="neither")],
         "init_noise": [Interval(Real, 0, None, closed="neither")],
         "kernel": [StrOptions(set(KERNELS))],
+        "ard": ["boolean"],
         "random_state": ["random_state"],
     }
 
     def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, latent_precision=0.0, n_restarts=3,
                  max_iter=300, jitter=1e-6, linkage="complete", init="pca", init_lengthscale=1.0, init_noise=0.1,
-                 kernel="rbf", random_state=None):  # fmt: skip
+                 kernel="rbf", ard=True, random_state=None):  # fmt: skip
         self.n_clusters = n_clusters
         self.n_components = n_components
         self.n_inducing = n_inducing
@@ -316,6 +324,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         self.init_lengthscale = init_lengthscale
         self.init_noise = init_noise
         self.kernel = kernel
+        self.ard = ard
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -340,8 +349,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
             X0 = rng.standard_normal((n, q))
         variance = float(max(Yc.var(0).mean(), 1e-12))
         bias, linear = kernel_terms(self.kernel)
-        layout = _Layout(n, m, q, bias, linear)
-        fun = _scipy_objective(_compiled_objective(n, m, q, bias, linear), Yc, float(self.beta),
+        layout = _Layout(n, m, q, bias, linear, self.ard)
+        fun = _scipy_objective(_compiled_objective(n, m, q, bias, linear, self.ard), Yc, float(self.beta),
                                float(self.latent_precision), float(self.jitter))  # fmt: skip
         extra_start = {"log_bias": np.log(0.1 * variance) if bias else None,
                        "log_linear": np.full(q, np.log(0.1 * variance)) if linear else None}  # fmt: skip
@@ -349,7 +358,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         for restart in range(self.n_restarts):
             X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
             Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
-            theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.full(q, np.log(self.init_lengthscale)),
+            theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.full(layout.lengthscales, np.log(self.init_lengthscale)),
                                   np.log(self.init_noise * variance), **extra_start)  # fmt: skip
             result = minimize(fun, theta0, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
             if best is None or result.fun < best.fun:
@@ -358,7 +367,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         self.latent_, self.inducing_ = np.array(X), np.array(Z)
         self.variance_, self.lengthscales_, self.noise_ = (
             float(np.exp(log_var)),
-            np.exp(log_ell),
+            np.broadcast_to(np.exp(log_ell), (q,)).copy(),
             float(np.exp(log_noise)),
         )
         self.bias_ = float(np.exp(log_bias)) if bias else 0.0
