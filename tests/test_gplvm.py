@@ -31,6 +31,14 @@ def blobs(seed=0, per=25, dim=5):
     return centres[y] + rng.normal(0, 0.5, size=(len(y), dim)), y
 
 
+def central_differences(fun, theta, *args, eps=1e-6):
+    """The gradient of ``fun(theta, *args)[0]`` by central differences, one coordinate at a time."""
+    return np.array([
+        (float(fun(theta + eps * e, *args)[0]) - float(fun(theta - eps * e, *args)[0])) / (2 * eps)
+        for e in np.eye(len(theta))
+    ])  # fmt: skip
+
+
 @pytest.mark.parametrize(("beta", "alpha"), [(0.0, 0.0), (2.5, 0.0), (0.0, 0.7)])
 def test_gradient_matches_finite_differences(beta, alpha):
     rng = np.random.default_rng(0)
@@ -39,12 +47,7 @@ def test_gradient_matches_finite_differences(beta, alpha):
     theta = _Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0)
     fun = _compiled_objective(n, m, q)
     _, grad = fun(theta, Y, beta, alpha, 1e-6)
-    eps = 1e-6
-    numeric = np.array([
-        (float(fun(theta + eps * e, Y, beta, alpha, 1e-6)[0]) - float(fun(theta - eps * e, Y, beta, alpha, 1e-6)[0]))
-        / (2 * eps)
-        for e in np.eye(len(theta))
-    ])  # fmt: skip
+    numeric = central_differences(fun, theta, Y, beta, alpha, 1e-6)
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
 
@@ -58,12 +61,7 @@ def test_gradient_matches_finite_differences_with_the_optional_kernel_terms(kern
                          -0.5 if bias else None, np.array([-0.3, 0.2]) if linear else None)  # fmt: skip
     fun = _compiled_objective(n, m, q, bias, linear)
     _, grad = fun(theta, Y, 1.5, 0.0, 1e-6)
-    eps = 1e-6
-    numeric = np.array([
-        (float(fun(theta + eps * e, Y, 1.5, 0.0, 1e-6)[0]) - float(fun(theta - eps * e, Y, 1.5, 0.0, 1e-6)[0]))
-        / (2 * eps)
-        for e in np.eye(len(theta))
-    ])  # fmt: skip
+    numeric = central_differences(fun, theta, Y, 1.5, 0.0, 1e-6)
     assert len(theta) == n * q + m * q + 2 + q + bias + q * linear
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
@@ -77,12 +75,7 @@ def test_isotropic_gradient_matches_finite_differences_and_ties_the_lengthscales
     theta = _Layout.pack(X, Z, 0.3, np.array([0.1]), -1.0)
     fun = _compiled_objective(n, m, q, ard=False)
     value, grad = fun(theta, Y, 1.5, 0.0, 1e-6)
-    eps = 1e-6
-    numeric = np.array([
-        (float(fun(theta + eps * e, Y, 1.5, 0.0, 1e-6)[0]) - float(fun(theta - eps * e, Y, 1.5, 0.0, 1e-6)[0]))
-        / (2 * eps)
-        for e in np.eye(len(theta))
-    ])  # fmt: skip
+    numeric = central_differences(fun, theta, Y, 1.5, 0.0, 1e-6)
     assert len(theta) == _Layout(n, m, q, ard=False).size == n * q + m * q + 3
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
     ard_value, ard_grad = _compiled_objective(n, m, q)(
@@ -91,21 +84,6 @@ def test_isotropic_gradient_matches_finite_differences_and_ties_the_lengthscales
     start = n * q + m * q + 1
     assert float(value) == pytest.approx(float(ard_value), rel=1e-12)
     assert float(grad[start]) == pytest.approx(float(np.sum(ard_grad[start : start + q])), rel=1e-9)
-
-
-@pytest.mark.parametrize("seed", range(2))
-def test_isotropic_bound_equals_gpy_rbf_without_ard(seed):
-    GPy = pytest.importorskip("GPy")
-    rng = np.random.default_rng(20 + seed)
-    Y = rng.normal(size=(30, 4))
-    X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
-    variance, lengthscale, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(), 0.1 + rng.uniform()
-    kernel = GPy.kern.RBF(2, ARD=False, variance=variance, lengthscale=lengthscale)
-    model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
-    model.Z[:] = Z
-    model.likelihood.variance = noise
-    ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log([lengthscale]), np.log(noise), jitter=1e-8))
-    assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
 
 
 def test_an_isotropic_fit_keeps_one_lengthscale_and_finds_the_clusters():
@@ -146,14 +124,16 @@ def test_a_vanished_rbf_part_is_named_and_merging_survives_a_zero_kernel():
     assert clusters.shape == (4,) and set(clusters.tolist()) <= {0, 1}
 
 
+@pytest.mark.parametrize("ard", [True, False])
 @pytest.mark.parametrize("seed", range(3))
-def test_bound_equals_gpy_sparse_gplvm(seed):
+def test_bound_equals_gpy_sparse_gplvm(seed, ard):
+    """The ARD RBF, and the isotropic one (one lengthscale, broadcast over q) against GPy's RBF without ARD."""
     GPy = pytest.importorskip("GPy")
     rng = np.random.default_rng(seed)
     Y = rng.normal(size=(30, 4))
     X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
-    variance, lengthscales, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(size=2), 0.1 + rng.uniform()
-    kernel = GPy.kern.RBF(2, ARD=True, variance=variance, lengthscale=lengthscales)
+    variance, lengthscales, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(size=2 if ard else 1), 0.1 + rng.uniform()
+    kernel = GPy.kern.RBF(2, ARD=ard, variance=variance, lengthscale=lengthscales)
     model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
     model.Z[:] = Z
     model.likelihood.variance = noise
