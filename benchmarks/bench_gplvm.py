@@ -5,23 +5,28 @@ GPy 1.15 ``SparseGPLVM`` (the same Titsias bound; our β = 0 objective equals it
 ``log_likelihood()``) is optimised with L-BFGS and clustered by k-means on its latent means,
 as a user of GPy would; ours assigns points through the inducing points (CGPLVM, β = 1) and, for
 the like-for-like fit, the plain sparse GP-LVM (β = 0) with the same rule. The first run of each
-method is reported on its own (ours: JAX compiling the bound for these shapes); then the methods
-take turns, 3 warm runs each per round of run.py, and the ratio is taken run by run.
+method is reported on its own; then the methods take turns, 3 warm runs each per round of run.py,
+and the ratio is taken run by run. Our bound is numba code, compiled once per machine (for every
+problem shape at once) and cached on disk; that compilation is timed on its own, in a fresh process
+with an empty cache directory, so the first run here loads it and compiles nothing.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import tempfile
 import time
 import warnings
 
-import jax
 import numpy as np
 from sklearn.cluster import KMeans
 from sklearn.datasets import load_iris, load_wine
 from sklearn.metrics import adjusted_mutual_info_score
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.gplvm.cgplvm import CGPLVM, _compiled_newton_step, _compiled_objective
+from holigrasp.gplvm.cgplvm import CGPLVM
 
 from timing import conditions, interleaved, ratio, spread
 
@@ -56,12 +61,8 @@ def _dataset_rows(loader) -> list[list]:
             warnings.simplefilter("ignore")
             amis[name] = [adjusted_mutual_info_score(y, _labels(name, Y, k, seed)) for seed in SEEDS]
 
-    # compile anew: in a later round of run.py --rounds the first run would otherwise find the compiled bound
-    jax.clear_caches()
-    _compiled_objective.cache_clear()
-    _compiled_newton_step.cache_clear()
     first = {}
-    for name in METHODS:  # the first run of each: for ours JAX compiles the bound for these shapes
+    for name in METHODS:  # the first run of each
         t0 = time.perf_counter()
         fit_seeds(name)
         first[name] = time.perf_counter() - t0
@@ -75,14 +76,36 @@ def _dataset_rows(loader) -> list[list]:
     return rows
 
 
+_FIRST_CALL = """
+import time, numpy as np
+from holigrasp.gplvm.bound import Layout, negative_objective
+layout = Layout(20, 4, 2)
+theta = np.random.default_rng(0).normal(size=layout.size)
+start = time.perf_counter()
+negative_objective(theta, np.ones((20, 3)), layout, 1.0, 0.0)
+print(time.perf_counter() - start)
+"""
+
+
+def compile_seconds() -> float:
+    """Seconds of the bound's first call in a fresh process with an empty numba cache: its compilation."""
+    with tempfile.TemporaryDirectory(prefix="holigrasp-bench-numba-") as cache:
+        out = subprocess.run([sys.executable, "-c", _FIRST_CALL], capture_output=True, text=True, check=True,
+                             env={**os.environ, "NUMBA_CACHE_DIR": cache})  # fmt: skip
+    return float(out.stdout.split()[-1])
+
+
 def run() -> dict:
+    compiled = [compile_seconds() for _ in range(3)]
     rows = [row for loader in (load_iris, load_wine) for row in _dataset_rows(loader)]
+    rows.append(["any", "numba compiles our bound and its gradient (once per machine)", spread(compiled), "",
+                 "", "", "", ""])  # fmt: skip
     return {
         "title": "CGPLVM against GPy SparseGPLVM (2-D latent, 12 inducing points)",
         "columns": [
             "dataset",
             "method",
-            "first run, s per fit (JAX compiles)",
+            "first run, s per fit (the compilation: median (min–max) of 3 fresh processes)",
             "warm, s per fit: median (min–max) of 3",
             "GPy time / this, run by run",
             "mean AMI",

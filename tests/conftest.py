@@ -22,9 +22,9 @@ ROOT = Path(__file__).resolve().parents[1]
 # Prefect (pipelines/): a private home for its settings and database, no analytics
 os.environ.setdefault("PREFECT_HOME", tempfile.mkdtemp(prefix="holigrasp-prefect-"))
 os.environ["PREFECT_SERVER_ANALYTICS_ENABLED"] = "false"
-# JAX (CGPLVM): one persistent compilation cache for every process of the run, pytest-xdist's workers and the stage
-# commands alike, so that each problem shape of the tiny profile compiles once (the uci_clustering stage on it: 58
-# CPU s cold, 29 with the cache warm, the same bytes out). Set before JAX is imported; the settings are those of
+# JAX (CGPLVM's Newton step): one persistent compilation cache for every process of the run, pytest-xdist's workers
+# and the stage commands alike, so that each problem shape of the tiny profile compiles once (the uci_clustering stage
+# on it, while the bound was JAX code too: 58 CPU s cold, 29 with the cache warm). Set before JAX is imported; the settings are those of
 # holigrasp.gplvm.compilation_cache. The process that made the folder (xdist's controller) removes it at exit.
 if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
     os.environ.update(JAX_COMPILATION_CACHE_DIR=tempfile.mkdtemp(prefix="holigrasp-test-jax-cache-"),

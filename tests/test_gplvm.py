@@ -1,4 +1,4 @@
-"""The sparse GP-LVM bound, the clustering prior and CGPLVM against GPy, finite differences and toy data."""
+"""The sparse GP-LVM bound, its analytic gradient, the priors and CGPLVM against GPy, finite differences and toy data."""
 
 from __future__ import annotations
 
@@ -11,15 +11,8 @@ from scipy.stats import multivariate_normal
 from sklearn.metrics import adjusted_mutual_info_score
 
 import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
-from holigrasp.gplvm.bound import clustering_log_prior, latent_log_prior, off_diagonal_sum, rbf, titsias_bound
-from holigrasp.gplvm.cgplvm import (
-    CGPLVM,
-    _compiled_objective,
-    _Layout,
-    kernel_terms,
-    merge_inducing,
-    stable_cholesky,
-)
+from holigrasp.gplvm.bound import FAILED, Layout, negative_objective, objective_terms, rbf
+from holigrasp.gplvm.cgplvm import CGPLVM, kernel_terms, merge_inducing, stable_cholesky
 
 pytestmark = pytest.mark.unit
 
@@ -44,10 +37,10 @@ def test_gradient_matches_finite_differences(beta, alpha):
     rng = np.random.default_rng(0)
     n, m, q, d = 12, 4, 2, 3
     Y = rng.normal(size=(n, d))
-    theta = _Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0)
-    fun = _compiled_objective(n, m, q)
-    _, grad = fun(theta, Y, beta, alpha, 1e-6)
-    numeric = central_differences(fun, theta, Y, beta, alpha, 1e-6)
+    theta = Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0)
+    layout = Layout(n, m, q)
+    _, grad = negative_objective(theta, Y, layout, beta, alpha, 1e-6)
+    numeric = central_differences(negative_objective, theta, Y, layout, beta, alpha, 1e-6)
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
 
@@ -57,11 +50,11 @@ def test_gradient_matches_finite_differences_with_the_optional_kernel_terms(kern
     n, m, q, d = 12, 4, 2, 3
     bias, linear = kernel_terms(kernel)
     Y = rng.normal(size=(n, d))
-    theta = _Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0,
-                         -0.5 if bias else None, np.array([-0.3, 0.2]) if linear else None)  # fmt: skip
-    fun = _compiled_objective(n, m, q, bias, linear)
-    _, grad = fun(theta, Y, 1.5, 0.0, 1e-6)
-    numeric = central_differences(fun, theta, Y, 1.5, 0.0, 1e-6)
+    theta = Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0,
+                        -0.5 if bias else None, np.array([-0.3, 0.2]) if linear else None)  # fmt: skip
+    layout = Layout(n, m, q, bias, linear)
+    _, grad = negative_objective(theta, Y, layout, 1.5, 0.7, 1e-6)
+    numeric = central_differences(negative_objective, theta, Y, layout, 1.5, 0.7, 1e-6)
     assert len(theta) == n * q + m * q + 2 + q + bias + q * linear
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
@@ -72,15 +65,13 @@ def test_isotropic_gradient_matches_finite_differences_and_ties_the_lengthscales
     n, m, q, d = 12, 4, 2, 3
     Y = rng.normal(size=(n, d))
     X, Z = rng.normal(size=(n, q)), rng.normal(size=(m, q))
-    theta = _Layout.pack(X, Z, 0.3, np.array([0.1]), -1.0)
-    fun = _compiled_objective(n, m, q, ard=False)
-    value, grad = fun(theta, Y, 1.5, 0.0, 1e-6)
-    numeric = central_differences(fun, theta, Y, 1.5, 0.0, 1e-6)
-    assert len(theta) == _Layout(n, m, q, ard=False).size == n * q + m * q + 3
+    theta = Layout.pack(X, Z, 0.3, np.array([0.1]), -1.0)
+    layout = Layout(n, m, q, ard=False)
+    value, grad = negative_objective(theta, Y, layout, 1.5, 0.0, 1e-6)
+    numeric = central_differences(negative_objective, theta, Y, layout, 1.5, 0.0, 1e-6)
+    assert len(theta) == layout.size == n * q + m * q + 3
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
-    ard_value, ard_grad = _compiled_objective(n, m, q)(
-        _Layout.pack(X, Z, 0.3, np.full(q, 0.1), -1.0), Y, 1.5, 0.0, 1e-6
-    )
+    ard_value, ard_grad = negative_objective(Layout.pack(X, Z, 0.3, np.full(q, 0.1), -1.0), Y, Layout(n, m, q), 1.5)
     start = n * q + m * q + 1
     assert float(value) == pytest.approx(float(ard_value), rel=1e-12)
     assert float(grad[start]) == pytest.approx(float(np.sum(ard_grad[start : start + q])), rel=1e-9)
@@ -104,8 +95,8 @@ def test_the_layout_unpacks_what_it_packed(kernel, ard):
     bias, linear = kernel_terms(kernel)
     parts = (rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, rng.normal(size=q if ard else 1), -1.0,
              0.7 if bias else None, rng.normal(size=q) if linear else None)  # fmt: skip
-    theta = _Layout.pack(*parts)
-    layout = _Layout(n, m, q, bias, linear, ard)
+    theta = Layout.pack(*parts)
+    layout = Layout(n, m, q, bias, linear, ard)
     assert len(theta) == layout.size
     for got, want in zip(layout.unpack(theta), parts, strict=True):
         assert (got is None) == (want is None)
@@ -115,7 +106,7 @@ def test_the_layout_unpacks_what_it_packed(kernel, ard):
 
 def test_a_vanished_rbf_part_is_named_and_merging_survives_a_zero_kernel():
     """On well-separated blobs a linear term explains the data and the fit switches the RBF part off
-    (s² ~ 1e-70): the clusters, read from the RBF part, mean nothing, and fit says so."""
+    (s² below a millionth of the data's variance): the clusters, read from the RBF part, mean nothing, and fit says so."""
     Y, _ = blobs()
     with pytest.warns(UserWarning, match="RBF part vanished"):
         CGPLVM(3, n_inducing=6, beta=1.0, n_restarts=1, kernel="rbf+linear+bias", random_state=0).fit(Y)
@@ -124,66 +115,96 @@ def test_a_vanished_rbf_part_is_named_and_merging_survives_a_zero_kernel():
     assert clusters.shape == (4,) and set(clusters.tolist()) <= {0, 1}
 
 
-@pytest.mark.parametrize("ard", [True, False])
-@pytest.mark.parametrize("seed", range(3))
-def test_bound_equals_gpy_sparse_gplvm(seed, ard):
-    """The ARD RBF, and the isotropic one (one lengthscale, broadcast over q) against GPy's RBF without ARD."""
-    GPy = pytest.importorskip("GPy")
-    rng = np.random.default_rng(seed)
+def _gpy_model(GPy, rng, kernel_name: str, ard: bool = True):
+    """(GPy SparseGPLVM at random parameters, our θ and layout at the same): 30 points, D = 4, q = 2, M = 6."""
+    bias, linear = kernel_terms(kernel_name)
     Y = rng.normal(size=(30, 4))
     X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
     variance, lengthscales, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(size=2 if ard else 1), 0.1 + rng.uniform()
+    b, weights = 0.1 + rng.uniform(), 0.2 + rng.uniform(size=2)
     kernel = GPy.kern.RBF(2, ARD=ard, variance=variance, lengthscale=lengthscales)
+    if bias:
+        kernel += GPy.kern.Bias(2, variance=b)
+    if linear:
+        kernel += GPy.kern.Linear(2, variances=weights, ARD=True)
     model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
     model.Z[:] = Z
     model.likelihood.variance = noise
-    ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8))
-    assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
+    theta = Layout.pack(X, Z, np.log(variance), np.log(lengthscales), np.log(noise),
+                        np.log(b) if bias else None, np.log(weights) if linear else None)  # fmt: skip
+    return model, Y, theta, Layout(30, 6, 2, bias, linear, ard)
 
 
-@pytest.mark.parametrize("seed", range(2))
-def test_bound_with_bias_and_linear_terms_equals_gpy(seed):
-    """RBF + Bias + ARD Linear, GPy's additive kernel, against our bound with both optional terms."""
+@pytest.mark.parametrize(("kernel", "ard"), [("rbf", True), ("rbf", False), ("rbf+linear+bias", True)])
+@pytest.mark.parametrize("seed", range(3))
+def test_bound_and_its_gradient_equal_gpy_sparse_gplvm(seed, kernel, ard):
+    """F and ∂F/∂(X, Z, s², ℓ, σ²[, b, w]) against GPy's ``log_likelihood()`` and its parameters' gradients (GPy
+    differentiates with respect to the parameters, we in log space: ∂F/∂log p = p ∂F/∂p): the ARD RBF, the isotropic
+    one against GPy's RBF without ARD, and RBF + Bias + ARD Linear, GPy's additive kernel."""
     GPy = pytest.importorskip("GPy")
-    rng = np.random.default_rng(10 + seed)
-    Y = rng.normal(size=(30, 4))
-    X, Z = rng.normal(size=(30, 2)), rng.normal(size=(6, 2))
-    variance, lengthscales, noise = 0.5 + rng.uniform(), 0.5 + rng.uniform(size=2), 0.1 + rng.uniform()
-    bias, weights = 0.1 + rng.uniform(), 0.2 + rng.uniform(size=2)
-    kernel = (GPy.kern.RBF(2, ARD=True, variance=variance, lengthscale=lengthscales)
-              + GPy.kern.Bias(2, variance=bias) + GPy.kern.Linear(2, variances=weights, ARD=True))  # fmt: skip
-    model = GPy.models.SparseGPLVM(Y, 2, X=X.copy(), kernel=kernel, num_inducing=6)
-    model.Z[:] = Z
-    model.likelihood.variance = noise
-    ours = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8,
-                               log_bias=np.log(bias), log_linear=np.log(weights)))  # fmt: skip
-    assert ours == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
-    rbf_only = float(titsias_bound(Y, X, Z, np.log(variance), np.log(lengthscales), np.log(noise), jitter=1e-8))
-    assert abs(rbf_only - ours) > 1.0  # the terms change the bound: the comparison is not of the RBF alone
+    model, Y, theta, layout = _gpy_model(GPy, np.random.default_rng(seed + 10 * ard), kernel, ard)
+    bound, log_pz, log_px = objective_terms(theta, Y, layout, jitter=1e-8)
+    assert bound == pytest.approx(np.asarray(model.log_likelihood()).item(), rel=1e-9)
+    assert log_pz == log_px == 0.0  # β = α = 0
+    _, grad = negative_objective(theta, Y, layout, jitter=1e-8)
+    X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(-grad)
+    parts = model.kern.parts if kernel != "rbf" else [model.kern]
+    rbf_part = parts[0]
+    np.testing.assert_allclose(X, model.X.gradient, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(Z, model.Z.gradient, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(log_var, np.asarray(rbf_part.variance) * rbf_part.variance.gradient, rtol=1e-6)
+    np.testing.assert_allclose(log_ell, np.asarray(rbf_part.lengthscale) * rbf_part.lengthscale.gradient, rtol=1e-6)
+    likelihood = model.likelihood.variance
+    np.testing.assert_allclose(log_noise, np.asarray(likelihood) * likelihood.gradient, rtol=1e-6)
+    if kernel != "rbf":
+        bias_part, linear_part = parts[1], parts[2]
+        np.testing.assert_allclose(log_bias, np.asarray(bias_part.variance) * bias_part.variance.gradient, rtol=1e-6)
+        np.testing.assert_allclose(log_linear, np.asarray(linear_part.variances) * linear_part.variances.gradient,
+                                   rtol=1e-6)  # fmt: skip
+        rbf_only = Layout(30, 6, 2)
+        assert abs(objective_terms(theta[: rbf_only.size], Y, rbf_only, jitter=1e-8)[0] - bound) > 1.0  # terms matter
 
 
 def test_clustering_prior_is_eq_38():
+    """log p(Z) = log N(√D(Z) | 0, β⁻¹) with D(Z) the off-diagonal sum of the RBF's K_MM, written out by brute force
+    (with a bias and a linear term in the kernel, which the prior leaves out)."""
     rng = np.random.default_rng(1)
-    Z = rng.normal(size=(5, 2))
-    log_var, log_ell = np.log(1.5), np.log([0.7, 1.2])
-    K = np.asarray(rbf(Z, Z, log_var, log_ell))
+    n, m, q = 8, 5, 2
+    Z = rng.normal(size=(m, q))
+    K = np.asarray(rbf(Z, Z, np.log(1.5), np.log([0.7, 1.2])))
     brute = sum(
-        1.5 * np.exp(-0.5 * (((Z[i] - Z[j]) / [0.7, 1.2]) ** 2).sum()) for i in range(5) for j in range(5) if i != j
+        1.5 * np.exp(-0.5 * (((Z[i] - Z[j]) / [0.7, 1.2]) ** 2).sum()) for i in range(m) for j in range(m) if i != j
     )
-    assert float(off_diagonal_sum(Z, log_var, log_ell)) == pytest.approx(brute)
-    assert K.diagonal() == pytest.approx([1.5] * 5)
+    assert K.diagonal() == pytest.approx([1.5] * m)
+    assert K.sum() - np.trace(K) == pytest.approx(brute)
+    theta = Layout.pack(rng.normal(size=(n, q)), Z, np.log(1.5), np.log([0.7, 1.2]), -1.0, -0.5, np.array([0.1, 0.2]))
+    layout, Y = Layout(n, m, q, True, True), rng.normal(size=(n, 3))
     beta = 3.0
     expected = -0.5 * beta * brute + 0.5 * np.log(beta) - 0.5 * np.log(2 * np.pi)  # log N(sqrt(D) | 0, 1/beta)
-    assert float(clustering_log_prior(Z, log_var, log_ell, beta)) == pytest.approx(expected)
-    assert float(clustering_log_prior(Z, log_var, log_ell, 0.0)) == 0.0
+    assert objective_terms(theta, Y, layout, beta)[1] == pytest.approx(expected, rel=1e-12)
+    assert objective_terms(theta, Y, layout, 0.0)[1] == 0.0
 
 
 def test_latent_prior_is_an_isotropic_gaussian_density():
-    X = np.random.default_rng(2).normal(size=(7, 3))
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(7, 3))
     alpha = 2.5
     expected = multivariate_normal(np.zeros(3), np.eye(3) / alpha).logpdf(X).sum()
-    assert float(latent_log_prior(X, alpha)) == pytest.approx(expected, rel=1e-12)
-    assert float(latent_log_prior(X, 0.0)) == 0.0
+    theta, layout = Layout.pack(X, rng.normal(size=(4, 3)), 0.0, np.zeros(3), -1.0), Layout(7, 4, 3)
+    Y = rng.normal(size=(7, 2))
+    assert objective_terms(theta, Y, layout, 0.0, alpha)[2] == pytest.approx(expected, rel=1e-12)
+    assert objective_terms(theta, Y, layout, 0.0, 0.0)[2] == 0.0
+
+
+def test_a_kernel_matrix_that_is_not_positive_definite_reads_as_a_failed_point():
+    """Two inducing points on top of each other without jitter: K_MM is singular, the Cholesky factorisation fails,
+    and the objective is the very bad value that makes L-BFGS-B's line search back off, with a zero gradient."""
+    rng = np.random.default_rng(4)
+    Z = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
+    theta, layout = Layout.pack(rng.normal(size=(6, 2)), Z, 0.0, np.zeros(2), -1.0), Layout(6, 3, 2)
+    value, grad = negative_objective(theta, rng.normal(size=(6, 2)), layout, jitter=0.0)
+    assert value == FAILED and not grad.any()
+    assert np.isfinite(negative_objective(theta, rng.normal(size=(6, 2)), layout, jitter=1e-6)[0])
 
 
 def test_latent_prior_pulls_the_latent_points_towards_the_origin():

@@ -14,8 +14,8 @@ Choices where the thesis is silent or ambiguous:
   σ² = ``init_noise`` × s² (0.1; GPy starts σ² at 1, which on standardised data is 1 × s²). The fit
   is repeated from ``n_restarts`` draws of Z (and small jitter on X) and the restart with the
   highest objective (bound + log priors) kept — the thesis notes the sensitivity to
-  initialisation. L-BFGS-B (scipy) on the exact gradient (JAX, compiled once per problem
-  shape); a parameter set whose Cholesky fails (NaN) scores −∞ so the line search backs off.
+  initialisation. L-BFGS-B (scipy) on the analytic gradient (:mod:`holigrasp.gplvm.bound`, compiled
+  with numba); a parameter set whose Cholesky fails scores a very bad value so the line search backs off.
 * The kernel: the ARD RBF by default; ``kernel`` adds a bias and / or an ARD linear term (the
   thesis names no kernel; Lawrence's FGPLVM builds its default from RBF, bias and white noise).
   The clusters are read from the RBF part alone, which measures how near two latent points lie: a
@@ -43,7 +43,7 @@ Choices where the thesis is silent or ambiguous:
   (scikit-learn's ``check_methods_subset_invariance``; one L-BFGS run over the joint vector did not).
 * The latent prior p(X) of eq. 35–36: none by default (the uninformative prior of [138], which the
   thesis's GP-LVM follows); ``latent_precision`` α > 0 places x_n ~ N(0, α⁻¹ I) on the latent points
-  (:func:`holigrasp.gplvm.bound.latent_log_prior`), added to the objective.
+  (:mod:`holigrasp.gplvm.bound`), added to the objective.
 * ``aic()`` is eq. 41 with the prior's log-likelihood: 2 q M − 2 log p(Z).
 """
 
@@ -67,13 +67,14 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from holigrasp.gplvm.bound import clustering_log_prior, kernel, kernel_diagonal, latent_log_prior, rbf, titsias_bound
+from holigrasp.gplvm.bound import Layout, kernel, kernel_diagonal, negative_objective, objective_terms, rbf
 
 NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
 NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
 NEWTON_FTOL = 2.2e-9  # ... or whose objective fell by less than this share (L-BFGS-B's default ftol, as before)
 
 
+VANISHED = 1e-6  # an RBF part whose s² is below this share of the data's variance has left the model (fit warns)
 KERNELS = ("rbf", "rbf+bias", "rbf+linear", "rbf+linear+bias")  # the ``kernel`` parameter's choices
 
 
@@ -81,62 +82,6 @@ def kernel_terms(name: str) -> tuple[bool, bool]:
     """(bias, linear): the optional terms a ``kernel`` name adds to the ARD RBF."""
     terms = name.split("+")
     return "bias" in terms, "linear" in terms
-
-
-class _Layout:
-    """Packing of (X, Z, log s², log ℓ, log σ²[, log b][, log w]) into one flat vector.
-
-    log ℓ has q entries for the ARD RBF and one for the isotropic RBF (``ard=False``; the kernel
-    functions broadcast it over the q latent dimensions). The optional kernel terms (``bias``: b,
-    ``linear``: w of length q) come last, so the RBF's layout is the same with or without them.
-    """
-
-    def __init__(self, n: int, m: int, q: int, bias: bool = False, linear: bool = False, ard: bool = True):
-        self.n, self.m, self.q, self.bias, self.linear = n, m, q, bias, linear
-        self.lengthscales = q if ard else 1
-        self.size = n * q + m * q + 1 + self.lengthscales + 1 + int(bias) + q * int(linear)
-
-    def unpack(self, theta):
-        """(X, Z, log s², log ℓ, log σ², log b or None, log w or None)."""
-        n, m, q, ell = self.n, self.m, self.q, self.lengthscales
-        X = theta[: n * q].reshape(n, q)  # a method, so NumPy stays NumPy and a traced array stays traced
-        Z = theta[n * q : n * q + m * q].reshape(m, q)
-        rest = theta[n * q + m * q :]
-        extra = rest[2 + ell :]
-        log_bias = extra[0] if self.bias else None
-        log_linear = extra[int(self.bias) : int(self.bias) + q] if self.linear else None
-        return X, Z, rest[0], rest[1 : 1 + ell], rest[1 + ell], log_bias, log_linear
-
-    @staticmethod
-    def pack(X, Z, log_variance, log_lengthscales, log_noise, log_bias=None, log_linear=None) -> np.ndarray:
-        extra = ([] if log_bias is None else [log_bias]) + ([] if log_linear is None else list(log_linear))
-        return np.concatenate([X.ravel(), Z.ravel(), [log_variance], log_lengthscales, [log_noise], extra])
-
-
-@lru_cache(maxsize=64)
-def _compiled_objective(n: int, m: int, q: int, bias: bool = False, linear: bool = False, ard: bool = True):
-    """jit-compiled ``(theta, Y, beta, latent_precision, jitter) -> (−objective, gradient)`` for one problem shape
-    and kernel (:class:`_Layout`'s ``bias`` and ``linear`` terms, and ``ard``).
-
-    The objective is F (eq. 30) + log p(Z) (eq. 38) + log p(X) (eq. 36); β and α are traced, so every
-    prior strength shares one compilation.
-    """
-    layout = _Layout(n, m, q, bias, linear, ard)
-
-    def negative(theta, Y, beta, latent_precision, jitter):
-        X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(theta)
-        bound = titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter, log_bias, log_linear)
-        return -(bound + clustering_log_prior(Z, log_var, log_ell, beta) + latent_log_prior(X, latent_precision))
-
-    return jax.jit(jax.value_and_grad(negative))
-
-
-@jax.jit
-def _bound_and_priors(Y, X, Z, log_var, log_ell, log_noise, jitter, beta, latent_precision, log_bias, log_linear):
-    """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at the fitted parameters, compiled once per shape
-    (``log_bias``, ``log_linear``: None for a kernel without the term)."""
-    return (titsias_bound(Y, X, Z, log_var, log_ell, log_noise, jitter, log_bias, log_linear),
-            clustering_log_prior(Z, log_var, log_ell, beta), latent_log_prior(X, latent_precision))  # fmt: skip
 
 
 @lru_cache(maxsize=64)
@@ -189,19 +134,6 @@ def _compiled_newton_step(d: int, m: int, q: int, bias: bool = False, linear: bo
                           & (decrease > NEWTON_FTOL * anp.maximum(1.0, anp.abs(f))))  # fmt: skip
 
     return jax.jit(step)
-
-
-def _scipy_objective(fun, *args):
-    """``theta -> (value, grad)`` in float64 NumPy for scipy; NaN or ∞ (a failed Cholesky) reads as a very bad point."""
-
-    def wrapped(theta):
-        value, grad = fun(theta, *args)
-        value, grad = float(value), np.asarray(grad, dtype=np.float64)
-        if not np.isfinite(value) or not np.all(np.isfinite(grad)):
-            return 1e25, np.zeros_like(theta)
-        return value, grad
-
-    return wrapped
 
 
 def stable_cholesky(A: np.ndarray, jitter: float) -> np.ndarray:
@@ -349,18 +281,18 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
             X0 = rng.standard_normal((n, q))
         variance = float(max(Yc.var(0).mean(), 1e-12))
         bias, linear = kernel_terms(self.kernel)
-        layout = _Layout(n, m, q, bias, linear, self.ard)
-        fun = _scipy_objective(_compiled_objective(n, m, q, bias, linear, self.ard), Yc, float(self.beta),
-                               float(self.latent_precision), float(self.jitter))  # fmt: skip
+        layout = Layout(n, m, q, bias, linear, self.ard)
+        args = (Yc, layout, self.beta, self.latent_precision, self.jitter)
         extra_start = {"log_bias": np.log(0.1 * variance) if bias else None,
                        "log_linear": np.full(q, np.log(0.1 * variance)) if linear else None}  # fmt: skip
         best = None
         for restart in range(self.n_restarts):
             X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
             Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
-            theta0 = _Layout.pack(X_init, Z_init, np.log(variance), np.full(layout.lengthscales, np.log(self.init_lengthscale)),
+            theta0 = Layout.pack(X_init, Z_init, np.log(variance), np.full(layout.lengthscales, np.log(self.init_lengthscale)),
                                   np.log(self.init_noise * variance), **extra_start)  # fmt: skip
-            result = minimize(fun, theta0, jac=True, method="L-BFGS-B", options={"maxiter": self.max_iter})
+            result = minimize(negative_objective, theta0, args=args, jac=True, method="L-BFGS-B",
+                              options={"maxiter": self.max_iter})  # fmt: skip
             if best is None or result.fun < best.fun:
                 best = result
         X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(best.x)
@@ -372,10 +304,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         )
         self.bias_ = float(np.exp(log_bias)) if bias else 0.0
         self.linear_ = np.exp(log_linear) if linear else np.zeros(q)
-        bound, log_pz, log_px = _bound_and_priors(Yc, X, Z, log_var, log_ell, log_noise, float(self.jitter),
-                                                  float(self.beta), float(self.latent_precision), log_bias,
-                                                  log_linear)  # fmt: skip
-        self.bound_, self.log_prior_, self.latent_log_prior_ = float(bound), float(log_pz), float(log_px)
+        self.bound_, self.log_prior_, self.latent_log_prior_ = objective_terms(best.x, *args)
         self.objective_ = self.bound_ + self.log_prior_ + self.latent_log_prior_
         self.n_iter_ = int(best.nit)
         self._train = Yc
@@ -383,9 +312,10 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         owners = self._proximity(self.latent_, self.inducing_).argmax(1)
         self.inducing_clusters_ = merge_inducing(Kmm, owners, self.n_clusters, self.linkage)
         self.labels_ = self.inducing_clusters_[owners]
-        if self.variance_ < 1e-12 * variance:
+        if self.variance_ < VANISHED * variance:
+            rest = f"the kernel's {self.kernel[4:]} term" if self.kernel != "rbf" else "the noise"
             warnings.warn(f"CGPLVM's RBF part vanished (s² = {self.variance_:.1e} against the data's variance "
-                          f"{variance:.1e}): the kernel's {self.kernel[4:]} term explains the data, and the clusters, "
+                          f"{variance:.1e}): {rest} explains the data, and the clusters, "
                           "read from the RBF part, are not meaningful", UserWarning, stacklevel=2)  # fmt: skip
         found = len(np.unique(self.labels_))
         if found < self.n_clusters:

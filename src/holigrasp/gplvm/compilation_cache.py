@@ -1,11 +1,14 @@
 """One JAX compilation cache for the worker processes of a call, so that each problem shape compiles once.
 
-JAX compiles the GP-LVM's objective and Newton step once per problem shape (training rows,
+JAX compiles CGPLVM's Newton step (``transform``) once per problem shape (output dimension,
 inducing points, latent dimension) and keeps the result in the process. The ``uci_clustering``
-stage's two worker processes meet the same shapes, so each compiled all of them: 54 s of tracing,
+stage's two worker processes meet the same shapes, so each would compile all of them. While the
+bound was JAX code too (compiled per number of training rows as well) that was 54 s of tracing,
 lowering and XLA compilation per process on the default parameters (``jax.monitoring``'s
-durations), a fifth of the stage's CPU time. JAX's persistent cache (``jax_compilation_cache_dir``)
-lets a process load what another compiled; the trace and lowering still run (10 of the 54 s).
+durations), a fifth of the stage's CPU time; the bound is numba code now
+(:mod:`holigrasp.gplvm.bound`), so less is left to share. JAX's persistent cache
+(``jax_compilation_cache_dir``) lets a process load what another compiled; the trace and lowering
+still run.
 The cache lives in a fresh temporary directory for the duration of the ``with`` block and is
 removed after it, so every run starts cold (the stage's time is a cold run's) and nothing
 outlives the stage. A loaded

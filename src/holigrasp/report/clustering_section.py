@@ -78,21 +78,26 @@ def gap_text(results: pd.DataFrame) -> str:
 def latent_figure(latent: pd.DataFrame) -> plt.Figure:
     """Per dataset: CGPLVM latent points coloured by cluster, marker by true class, inducing points as crosses."""
     datasets = list(dict.fromkeys(latent.dataset))
-    fig, axes = plt.subplots(1, len(datasets), figsize=(5 * len(datasets), 4.4), squeeze=False)
-    markers = "os^vD<>phx*+"
-    for ax, dataset in zip(axes[0], datasets, strict=True):
+    columns = min(len(datasets), 2)
+    rows = -(-len(datasets) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(5 * columns, 4.4 * rows), squeeze=False)
+    markers = "os^vD<>phP*d"
+    for ax, dataset in zip(axes.ravel(), datasets, strict=False):
         frame = latent[latent.dataset == dataset]
         points, inducing = frame[frame.kind == "point"], frame[frame.kind == "inducing"]
+        colours = ("tab10", 9) if points.cluster.max() < 10 else ("tab20", 19)  # Vowel has 11 clusters
         for i, (label, group) in enumerate(points.groupby("label", sort=True)):
-            ax.scatter(group.z1, group.z2, c=group.cluster, cmap="tab10", vmin=0, vmax=9, s=14,
+            ax.scatter(group.z1, group.z2, c=group.cluster, cmap=colours[0], vmin=0, vmax=colours[1], s=14,
                        marker=markers[i % len(markers)], label=f"class {label}")  # fmt: skip
         ax.scatter(inducing.z1, inducing.z2, c="black", marker="X", s=90, label="inducing points")
         ax.set_title(f"{dataset}: CGPLVM latent space (colour = cluster)", fontsize=10)
         ax.set_xlabel("latent 1")
         ax.set_ylabel("latent 2")
-        legend = ax.legend(fontsize=7, loc="best")
+        legend = ax.legend(fontsize=7, loc="best", ncol=2 if points.label.nunique() > 6 else 1)
         for handle in legend.legend_handles[:-1]:  # class markers: shape only, the colour is the cluster's
             handle.set_color("grey")
+    for ax in axes.ravel()[len(datasets) :]:
+        ax.set_visible(False)
     fig.tight_layout()
     return fig
 
