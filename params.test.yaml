@@ -283,6 +283,7 @@ uci_clustering:
   workers: 1                # processes over (dataset, experiment, split); the output does not depend on it
   datasets: [iris]  # Tables 0.7-0.8 (Olivetti, UMist, Gesture are not available offline)
   splits: 1                # random stratified splits per dataset and experiment (thesis: 10)
+  dataset_splits: {}        # datasets with another number of splits
   cv_folds: 2               # cross-validation in the labelled 30/70 experiment (thesis: 5)
   unlabelled_cv_folds: 2    # the unlabelled 70/30 experiment's selection by CHI / AIC (thesis: 5)
   standardise_grid: [true]  # baseline preprocessing: none or standardisation (Table 0.5)

@@ -87,7 +87,8 @@ def clustering_jobs(params: ClusteringParams) -> tuple[dict[str, tuple[np.ndarra
         data[dataset] = Y, y = load(dataset)
         for experiment in EXPERIMENTS:
             seed = int(rng_for(params.seed, "uci-clustering-splits", dataset, experiment).integers(2**31))
-            sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[experiment], random_state=seed)
+            sss = StratifiedShuffleSplit(params.splits_of(dataset), train_size=TRAIN_SIZE[experiment],
+                                         random_state=seed)  # fmt: skip
             jobs += [(dataset, experiment, i, Y, y, np.sort(a), np.sort(b), params)
                      for i, (a, b) in enumerate(sss.split(Y, y))]  # fmt: skip
     return data, jobs
@@ -135,9 +136,8 @@ def main() -> None:
     write_table(args.results, rows, RESULTS, {"methods": list(METHODS), "latent": list(LATENT)})
     write_table(args.latent, latent, LATENT_POINTS, {"datasets": list(params.datasets)})
     write_json(args.metrics, summary(results))
-    log.info(
-        "%d datasets x %d experiments x %d splits evaluated", len(params.datasets), len(EXPERIMENTS), params.splits
-    )
+    log.info("%d experiments evaluated on %s", len(EXPERIMENTS),
+             ", ".join(f"{d} ({params.splits_of(d)} splits)" for d in params.datasets))  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -68,6 +68,11 @@ def test_missing_key_is_named(raw):
         (lambda r: r["render"].update(source="kinect"), "render.source = 'kinect'"),
         (lambda r: r["uci"].update(dim_fractions=[0.5, 1.5]), "uci.dim_fractions.1 = 1.5: must be <= 1.0"),
         (lambda r: r["uci"].update(datasets=["iris", "glass"]), "uci.datasets.1 = 'glass'"),
+        (
+            lambda r: r["uci_clustering"].update(datasets=["iris"], dataset_splits={"vowel": 3}),
+            "dataset_splits names vowel, which datasets does not list",
+        ),
+        (lambda r: r["uci_clustering"].update(dataset_splits={"vowel": 0}), "uci_clustering.dataset_splits.vowel = 0"),
     ],
 )
 def test_cross_field_checks(raw, edit, expected):

@@ -122,6 +122,21 @@ def test_the_clustering_gap_names_each_missed_target_from_the_results():
     assert "within 0.02 of the thesis and above GP-LVM on every dataset" in gap_text(results(0.76))
 
 
+def test_the_clustering_text_names_the_datasets_with_fewer_splits():
+    import pandas as pd
+
+    from holigrasp.report.clustering_section import split_counts
+
+    def results(counts):
+        return pd.DataFrame([{"dataset": d, "split": s} for d, n in counts.items() for s in range(n) for _ in range(3)])
+
+    assert split_counts(results({"iris": 10, "wine": 10})) == "10 random stratified splits per dataset and experiment"
+    assert split_counts(results({"iris": 10, "wine": 10, "vowel": 5, "balance": 5})) == (
+        "10 random stratified splits per dataset and experiment (5 for vowel and balance, to keep the pipeline "
+        "within its time budget)"
+    )
+
+
 def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,
                                    prototyped, transferred, tmp_path):  # fmt: skip
     reports = tmp_path / "reports"

@@ -22,9 +22,10 @@ def stage_args(out, params=TEST_PARAMS):
 
 @pytest.fixture(scope="module")
 def two_splits(tmp_path_factory):
-    """The tiny profile with two splits per experiment: the stage runs its jobs in another order than it writes them."""
+    """The tiny profile with two splits per experiment: the stage runs its jobs in another order than it writes them.
+    The two come from ``dataset_splits`` (``splits`` stays 1), so the rows' count checks that it is honoured."""
     raw = yaml.safe_load(TEST_PARAMS.read_text())
-    raw["uci_clustering"]["splits"] = 2
+    raw["uci_clustering"].update(splits=1, dataset_splits={"iris": 2})
     path = tmp_path_factory.mktemp("params") / "params.yaml"
     path.write_text(yaml.safe_dump(raw))
     return path

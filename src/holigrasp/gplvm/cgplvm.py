@@ -297,11 +297,12 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
                 best = result
         X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(best.x)
         self.latent_, self.inducing_ = np.array(X), np.array(Z)
-        self.variance_, self.lengthscales_, self.noise_ = (
-            float(np.exp(log_var)),
-            np.broadcast_to(np.exp(log_ell), (q,)).copy(),
-            float(np.exp(log_noise)),
-        )
+        with np.errstate(over="ignore"):  # ℓ = ∞: ARD switched that latent dimension off (the kernel ignores it)
+            self.variance_, self.lengthscales_, self.noise_ = (
+                float(np.exp(log_var)),
+                np.broadcast_to(np.exp(log_ell), (q,)).copy(),
+                float(np.exp(log_noise)),
+            )
         self.bias_ = float(np.exp(log_bias)) if bias else 0.0
         self.linear_ = np.exp(log_linear) if linear else np.zeros(q)
         self.bound_, self.log_prior_, self.latent_log_prior_ = objective_terms(best.x, *args)

@@ -61,7 +61,7 @@ def gap_text(results: pd.DataFrame) -> str:
     return (
         "Where CGPLVM (labelled 30/70, d = 2) misses the thesis minus 0.02 or the plain GP-LVM: "
         + "; ".join(misses)
-        + '. Why is measured one hypothesis at a time on these splits in BENCHMARKS.md ("The GP-LVM gap", '
+        + '. Why is measured one hypothesis at a time on the Iris and Wine splits in BENCHMARKS.md ("The GP-LVM gap", '
         "`benchmarks/bench_gplvm_gap.py`). One inducing point per cluster (no merging) and cross-validated "
         "standardisation helped and are used; ruled out, each by its row there: the prior strength β (0.1–100), "
         "2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, 1 or 5 "
@@ -102,11 +102,29 @@ def latent_figure(latent: pd.DataFrame) -> plt.Figure:
     return fig
 
 
+def split_counts(results: pd.DataFrame) -> str:
+    """How many random splits each dataset had, in words: one number when they agree, else the exceptions named."""
+    counts = results.groupby("dataset", sort=False).split.nunique()
+    usual = int(counts.mode().max())
+    others = {}
+    for dataset, count in counts.items():
+        if count != usual:
+            others.setdefault(int(count), []).append(dataset)
+    text = f"{usual} random stratified splits per dataset and experiment"
+    if others:
+        text += (
+            " ("
+            + "; ".join(f"{n} for {' and '.join(names)}" for n, names in others.items())
+            + ", to keep the pipeline within its time budget)"
+        )
+    return text
+
+
 def add_clustering_section(report: Report, results_path: Path, latent_path: Path) -> None:
     results = pd.read_parquet(results_path)
     report.heading("Clustering: CGPLVM on UCI data")
     report.text(
-        f"Thesis §3.l: {results.split.nunique()} random stratified splits per dataset and experiment. CGPLVM is a sparse "
+        f"Thesis §3.l: {split_counts(results)}. CGPLVM is a sparse "
         "GP-LVM (Titsias' bound, ARD RBF kernel, MAP over latent points, inducing inputs and hyper-parameters, "
         "L-BFGS from PCA with restarts) with the diagonal inducing-point prior of eq. 38 sharing the kernel's "
         "hyper-parameters; GP-LVM is the same model with β = 0. Points go to the inducing point they correlate with "

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from holigrasp.schema.base import Section
+
+Dataset = Literal["iris", "wine", "vowel", "balance"]
 
 
 class ClusteringParams(Section):
@@ -14,8 +16,9 @@ class ClusteringParams(Section):
 
     seed: int = Field(ge=0)
     workers: int = Field(ge=1, le=64)
-    datasets: list[Literal["iris", "wine", "vowel", "balance"]] = Field(min_length=1)
+    datasets: list[Dataset] = Field(min_length=1)
     splits: int = Field(ge=1, le=1000)
+    dataset_splits: dict[Dataset, Annotated[int, Field(ge=1, le=1000)]]  # datasets with another number of splits
     cv_folds: int = Field(ge=2, le=20)
     unlabelled_cv_folds: int = Field(ge=1, le=20)
     standardise_grid: list[bool] = Field(min_length=1)
@@ -28,3 +31,14 @@ class ClusteringParams(Section):
     meanshift_quantile: list[Annotated[float, Field(gt=0.0, le=1.0)]] = Field(min_length=1)
     n_restarts: int = Field(ge=1, le=50)
     max_iter: int = Field(ge=1)
+
+    @model_validator(mode="after")
+    def _split_counts_name_datasets_in_use(self) -> ClusteringParams:
+        unused = sorted(set(self.dataset_splits) - set(self.datasets))
+        if unused:
+            raise ValueError(f"dataset_splits names {', '.join(unused)}, which datasets does not list")
+        return self
+
+    def splits_of(self, dataset: str) -> int:
+        """The number of random splits of ``dataset`` (per experiment): ``dataset_splits`` where it names it."""
+        return self.dataset_splits.get(dataset, self.splits)
