@@ -1,7 +1,8 @@
 """uci_clustering's jobs on two workers with and without the shared JAX compilation cache.
 
-The stage's first four jobs in its run order (Wine: the first two splits of the labelled and the
-unlabelled experiment, in turn) on two spawned worker processes taking one job at a time, as the
+The stage's first four Wine jobs in its run order (the first two splits of the labelled and the
+unlabelled experiment, in turn; Wine was the largest dataset of the stage when this was first measured)
+on two spawned worker processes taking one job at a time, as the
 stage runs them: once inside :func:`holigrasp.gplvm.compilation_cache.shared_compilation_cache`
 (the stage) and once without it (the peer: each worker compiles every problem shape itself, as the
 stage did before). Every run starts cold, with new processes and a new cache directory, so no
@@ -35,7 +36,7 @@ PEER, OURS = "each worker compiles alone (peer)", "shared compilation cache (the
 def run() -> dict:
     params = load_params(ROOT / "params.yaml").uci_clustering
     _, jobs = clustering_jobs(params)
-    chosen = [jobs[i] for i in run_order(jobs)[:JOBS]]
+    chosen = [jobs[i] for i in run_order(jobs) if jobs[i][0] == "wine"][:JOBS]
     rows: dict[str, list] = {}
 
     def contender(name: str, shared: bool):

@@ -119,7 +119,7 @@ def run() -> dict:
     for dataset in ("iris", "wine"):
         Y, y = load(dataset)
         seed = int(rng_for(params.seed, "uci-clustering-splits", dataset, EXPERIMENT).integers(2**31))
-        sss = StratifiedShuffleSplit(params.splits, train_size=TRAIN_SIZE[EXPERIMENT], random_state=seed)
+        sss = StratifiedShuffleSplit(params.splits_of(dataset), train_size=TRAIN_SIZE[EXPERIMENT], random_state=seed)
         data[dataset] = (Y, y, [(np.sort(a), np.sort(b)) for a, b in sss.split(Y, y)])
     rows = []
     variants = [*VARIANTS, ("MB k-means on the standardised data (reference)", {"method": "mbkm"}),

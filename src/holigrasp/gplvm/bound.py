@@ -120,6 +120,20 @@ class Layout:
         return np.concatenate([X.ravel(), Z.ravel(), [log_variance], log_lengthscales, [log_noise], extra])
 
 
+@numba.njit(cache=True, nogil=True)
+def _rbf_matrix(A, B, s2, inv_ell2):  # pragma: no cover - compiled
+    """(len(A), len(B)) RBF kernel matrix s² exp(−½ Σ_a (A_ia − B_ja)² / ℓ_a²), with ``inv_ell2`` = 1 / ℓ²."""
+    out = np.empty((A.shape[0], B.shape[0]))
+    for i in range(A.shape[0]):
+        for j in range(B.shape[0]):
+            acc = 0.0
+            for a in range(A.shape[1]):
+                t = A[i, a] - B[j, a]
+                acc += t * t * inv_ell2[a]
+            out[i, j] = s2 * np.exp(-0.5 * acc)
+    return out
+
+
 @numba.njit(cache=True, nogil=True, error_model="numpy")  # a division by zero gives ∞ or NaN, not an exception
 def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter):  # pragma: no cover - compiled
     """(F, log p(Z), log p(X), ∂(F + log p(Z) + log p(X)) / ∂theta) at ``theta`` (:class:`Layout`; module docstring).
@@ -142,20 +156,7 @@ def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter):  # prag
     inv_ell2 = 1.0 / ell**2
 
     # the kernel matrices: RBF parts (for the prior and the RBF's derivatives) and the whole kernel
-    rbf_mm, rbf_mn = np.empty((m, m)), np.empty((m, n))
-    for j in range(m):
-        for k in range(m):
-            acc = 0.0
-            for a in range(q):
-                t = Z[j, a] - Z[k, a]
-                acc += t * t * inv_ell2[a]
-            rbf_mm[j, k] = s2 * np.exp(-0.5 * acc)
-        for i in range(n):
-            acc = 0.0
-            for a in range(q):
-                t = Z[j, a] - X[i, a]
-                acc += t * t * inv_ell2[a]
-            rbf_mn[j, i] = s2 * np.exp(-0.5 * acc)
+    rbf_mm, rbf_mn = _rbf_matrix(Z, Z, s2, inv_ell2), _rbf_matrix(Z, X, s2, inv_ell2)
     K, Kmn = rbf_mm + b, rbf_mn + b
     if linear:
         K += (Z * w) @ Z.T
