@@ -73,6 +73,10 @@ def test_missing_key_is_named(raw):
             "dataset_splits names vowel, which datasets does not list",
         ),
         (lambda r: r["uci_clustering"].update(dataset_splits={"vowel": 0}), "uci_clustering.dataset_splits.vowel = 0"),
+        (
+            lambda r: r["uci_clustering"].update(dataset_splits={"glass": 5}),
+            "uci_clustering.dataset_splits: key 'glass': Input should be 'iris', 'wine', 'vowel' or 'balance'",
+        ),
     ],
 )
 def test_cross_field_checks(raw, edit, expected):

@@ -40,7 +40,7 @@ log space (s², ℓ, σ², b, w), so they stay positive. It is compiled with num
 problem shape (the arguments' types do not change with N, M or q) and cached on disk: JAX's
 automatic differentiation of the same bound (the project's earlier objective) took 0.5–0.8 ms per
 evaluation on 238 Vowel rows with 11 inducing points, compiled anew for every shape (tens of
-seconds per split of the clustering protocol); this takes about 0.1 ms. The tests check the
+seconds per split of the clustering protocol); this takes 0.13–0.19 ms. The tests check the
 gradient against finite differences and the bound and its gradient against GPy's
 ``SparseGPLVM``. The kernel functions below are written for either array module (``xp``):
 ``jax.numpy`` in the compiled Newton step of :meth:`holigrasp.gplvm.cgplvm.CGPLVM.transform`,

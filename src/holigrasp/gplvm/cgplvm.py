@@ -290,7 +290,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
             X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
             Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
             theta0 = Layout.pack(X_init, Z_init, np.log(variance), np.full(layout.lengthscales, np.log(self.init_lengthscale)),
-                                  np.log(self.init_noise * variance), **extra_start)  # fmt: skip
+                                 np.log(self.init_noise * variance), **extra_start)  # fmt: skip
             result = minimize(negative_objective, theta0, args=args, jac=True, method="L-BFGS-B",
                               options={"maxiter": self.max_iter})  # fmt: skip
             if best is None or result.fun < best.fun:

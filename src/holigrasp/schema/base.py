@@ -46,6 +46,9 @@ class ParamsError(InputError, ValueError):
 
 
 def _describe(error: dict, raw: dict, prefix: tuple) -> str:
+    if error["loc"] and error["loc"][-1] == "[key]":  # a mapping's key is wrong (pydantic's loc ends in it): name it
+        where = ".".join(str(p) for p in prefix + tuple(error["loc"][:-2]))
+        return f"{where}: key {error['loc'][-2]!r}: {error['msg']}"
     key = ".".join(str(p) for p in prefix + tuple(error["loc"]))
     value = raw
     for part in error["loc"]:
