@@ -484,6 +484,7 @@ stages:
       - src/holigrasp/gplvm/__init__.py
       - src/holigrasp/gplvm/bound.py
       - src/holigrasp/gplvm/cgplvm.py
+      - src/holigrasp/gplvm/predictive.py
       - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/baselines.py
       - src/holigrasp/grasping/demos.py
@@ -843,6 +844,7 @@ stages:
       - src/holigrasp/gplvm/__init__.py
       - src/holigrasp/gplvm/bound.py
       - src/holigrasp/gplvm/cgplvm.py
+      - src/holigrasp/gplvm/predictive.py
       - src/holigrasp/gplvm/protocol.py
       - src/holigrasp/grasping/__init__.py
       - src/holigrasp/grasping/axis_demonstrator.py

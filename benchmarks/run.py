@@ -23,7 +23,6 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import bench_compilation_cache  # noqa: E402
 import bench_cv_cap  # noqa: E402
 import bench_features  # noqa: E402
 import bench_gplvm  # noqa: E402
@@ -54,7 +53,6 @@ BENCHMARKS = [
     bench_uci,
     bench_gplvm,
     bench_gplvm_gap,
-    bench_compilation_cache,
     bench_grasping,
     bench_prototypes,
     bench_transfer,

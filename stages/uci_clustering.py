@@ -24,7 +24,6 @@ from sklearn.preprocessing import StandardScaler
 from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.datasets.uci import DatasetError, load
 from holigrasp.gplvm.cgplvm import CGPLVM
-from holigrasp.gplvm.compilation_cache import shared_compilation_cache
 from holigrasp.gplvm.protocol import (
     EXPERIMENTS,
     LATENT,
@@ -96,8 +95,7 @@ def clustering_jobs(params: ClusteringParams) -> tuple[dict[str, tuple[np.ndarra
 
 def run_order(jobs: list[tuple]) -> list[int]:
     """The order the jobs run in: larger datasets first (a short job ends the run), each dataset's experiments
-    split by split in turn. Taken one job per worker at a time, the two workers start on different problem shapes
-    and each loads the other's compilations from the shared cache instead of compiling them again."""
+    split by split in turn, taken one job per worker at a time."""
     return sorted(range(len(jobs)), key=lambda i: (-jobs[i][3].size, jobs[i][2], EXPERIMENTS.index(jobs[i][1])))
 
 
@@ -119,9 +117,8 @@ def main() -> None:
         raise StageError(str(exc)) from exc
     order = run_order(jobs)
     try:
-        with shared_compilation_cache():
-            done = parallel_map(evaluate_job, [jobs[i] for i in order], params.workers, "uci clustering",
-                                not args.no_progress, chunksize=1)  # fmt: skip
+        done = parallel_map(evaluate_job, [jobs[i] for i in order], params.workers, "uci clustering",
+                            not args.no_progress, chunksize=1)  # fmt: skip
     except ValueError as exc:
         raise StageError(f"uci clustering: {exc}") from exc
     outcomes = [outcome for _, outcome in sorted(zip(order, done, strict=True), key=lambda pair: pair[0])]

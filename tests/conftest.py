@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import atexit
 import os
 import shutil
 import subprocess
@@ -22,14 +21,6 @@ ROOT = Path(__file__).resolve().parents[1]
 # Prefect (pipelines/): a private home for its settings and database, no analytics
 os.environ.setdefault("PREFECT_HOME", tempfile.mkdtemp(prefix="holigrasp-prefect-"))
 os.environ["PREFECT_SERVER_ANALYTICS_ENABLED"] = "false"
-# JAX (CGPLVM's Newton step): one persistent compilation cache for every process of the run, pytest-xdist's workers
-# and the stage commands alike, so that each problem shape of the tiny profile compiles once (the uci_clustering stage
-# on it, while the bound was JAX code too: 58 CPU s cold, 29 with the cache warm). Set before JAX is imported; the settings are those of
-# holigrasp.gplvm.compilation_cache. The process that made the folder (xdist's controller) removes it at exit.
-if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
-    os.environ.update(JAX_COMPILATION_CACHE_DIR=tempfile.mkdtemp(prefix="holigrasp-test-jax-cache-"),
-                      JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS="0", JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES="0")  # fmt: skip
-    atexit.register(shutil.rmtree, os.environ["JAX_COMPILATION_CACHE_DIR"], ignore_errors=True)
 TEST_PARAMS = ROOT / "params.test.yaml"
 
 

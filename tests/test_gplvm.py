@@ -10,9 +10,9 @@ from scipy.optimize import minimize
 from scipy.stats import multivariate_normal
 from sklearn.metrics import adjusted_mutual_info_score
 
-import holigrasp.gplvm  # noqa: F401  (enables float64 in JAX)
 from holigrasp.gplvm.bound import FAILED, Layout, negative_objective, objective_terms, rbf
 from holigrasp.gplvm.cgplvm import CGPLVM, kernel_terms, merge_inducing, stable_cholesky
+from holigrasp.gplvm.predictive import point_derivatives
 
 pytestmark = pytest.mark.unit
 
@@ -364,6 +364,18 @@ def test_transform_optimises_each_point_on_its_own_to_scipys_optimum(kernel):
         var = kern(x[None, :], x[None, :])[0, 0] - a @ a + b @ b + noise
         return 0.5 * np.sum((y - k @ W) ** 2) / var + 0.5 * Y.shape[1] * np.log(var)
 
+    # the analytic gradient and Hessian of the Newton method against central differences of that objective
+    for i in (0, 7, 17):
+        x = batch[i] + np.array([0.3, -0.2])
+        f, g, H = point_derivatives(x, Yc[i], Z, W, L_mm, L_sigma, model.variance_, model.lengthscales_, noise,
+                                    model.bias_, model.linear_)  # fmt: skip
+        assert f == pytest.approx(objective(x, Yc[i]), rel=1e-12)
+        steps = 1e-5 * np.eye(2)
+        np.testing.assert_allclose(g, [(objective(x + e, Yc[i]) - objective(x - e, Yc[i])) / 2e-5 for e in steps],
+                                   rtol=1e-6, atol=1e-8)  # fmt: skip
+        second = [[(objective(x + e + u, Yc[i]) - objective(x + e - u, Yc[i]) - objective(x - e + u, Yc[i])
+                    + objective(x - e - u, Yc[i])) / 4e-10 for u in steps] for e in steps]  # fmt: skip
+        np.testing.assert_allclose(H, second, rtol=1e-4, atol=1e-4)
     nearest = ((Yc[:, None, :] - (Y - model.mean_)[None, :, :]) ** 2).sum(2).argmin(1)
     for i in (0, 7, 17):
         peer = minimize(objective, model.latent_[nearest[i]], args=(Yc[i],), method="L-BFGS-B",

@@ -132,9 +132,16 @@ def test_the_clustering_text_names_the_datasets_with_fewer_splits():
 
     assert split_counts(results({"iris": 10, "wine": 10})) == "10 random stratified splits per dataset and experiment"
     assert split_counts(results({"iris": 10, "wine": 10, "vowel": 5, "balance": 5})) == (
-        "10 random stratified splits per dataset and experiment (5 for vowel and balance, to keep the pipeline "
-        "within its time budget)"
+        "10 random stratified splits per dataset and experiment (5 for vowel and balance: dataset_splits in "
+        "params.yaml)"
     )
+
+
+def test_the_latent_figure_lists_numbered_classes_by_value():
+    from holigrasp.report.clustering_section import class_order
+
+    assert class_order(["10", "2", "0", "1", "2"]) == ["0", "1", "2", "10"]
+    assert class_order(["versicolor", "setosa", "3"]) == ["3", "setosa", "versicolor"]
 
 
 def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,

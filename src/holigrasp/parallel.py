@@ -4,9 +4,9 @@ Results come back in input order whatever runs them; every item draws its random
 own seed (:mod:`holigrasp.seeding`), so outputs depend neither on the number of workers nor on
 the executor. Two executors:
 
-* local processes (the default), started with ``spawn``, not ``fork``: JAX (the GP-LVM) and
-  open3d run thread pools that a forked child inherits in an undefined state (JAX warns that
-  this deadlocks, and it does);
+* local processes (the default), started with ``spawn``, not ``fork``: open3d and the BLAS run
+  thread pools that a forked child inherits in an undefined state (the project's earlier JAX code
+  deadlocked so);
 * a Dask distributed cluster (``parallel.scheduler`` in ``params.yaml``, set for a stage by
   :func:`configure`): ``local`` starts a ``LocalCluster`` of ``workers`` single-threaded worker
   processes for the call, an address (``tcp://host:8786``) uses a running scheduler, whose workers

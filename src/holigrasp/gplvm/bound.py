@@ -42,14 +42,11 @@ automatic differentiation of the same bound (the project's earlier objective) to
 evaluation on 238 Vowel rows with 11 inducing points, compiled anew for every shape (tens of
 seconds per split of the clustering protocol); this takes 0.13–0.19 ms. The tests check the
 gradient against finite differences and the bound and its gradient against GPy's
-``SparseGPLVM``. The kernel functions below are written for either array module (``xp``):
-``jax.numpy`` in the compiled Newton step of :meth:`holigrasp.gplvm.cgplvm.CGPLVM.transform`,
-``numpy`` for a fitted model's kernels.
+``SparseGPLVM``. The kernel functions below (NumPy) give a fitted model's kernel matrices.
 """
 
 from __future__ import annotations
 
-import jax.numpy as anp
 import numba
 import numpy as np
 
@@ -57,37 +54,23 @@ JITTER = 1e-6  # added to K_MM's diagonal (GPy's VarDTC adds 1e-8; with jitter=1
 FAILED = 1e25  # the negative objective of a point whose Cholesky factorisation fails: the line search backs off
 
 
-def rbf(A, B, log_variance, log_lengthscales, xp=anp):
-    """ARD RBF kernel matrix between the rows of A (n × q) and B (m × q).
-
-    ``xp`` is the array module: ``jax.numpy`` inside the compiled Newton step, ``numpy`` for a fitted
-    model's kernel (an eager JAX call would compile every operation anew for each new shape).
-    """
-    a = A / xp.exp(log_lengthscales)
-    b = B / xp.exp(log_lengthscales)
-    sq = xp.sum(a**2, 1)[:, None] + xp.sum(b**2, 1)[None, :] - 2.0 * xp.dot(a, b.T)
-    return xp.exp(log_variance) * xp.exp(-0.5 * xp.maximum(sq, 0.0))
+def rbf(A, B, log_variance, log_lengthscales):
+    """ARD RBF kernel matrix between the rows of A (n × q) and B (m × q)."""
+    a = A / np.exp(log_lengthscales)
+    b = B / np.exp(log_lengthscales)
+    sq = np.sum(a**2, 1)[:, None] + np.sum(b**2, 1)[None, :] - 2.0 * np.dot(a, b.T)
+    return np.exp(log_variance) * np.exp(-0.5 * np.maximum(sq, 0.0))
 
 
-def kernel(A, B, log_variance, log_lengthscales, log_bias=None, log_linear=None, xp=anp):
+def kernel(A, B, log_variance, log_lengthscales, log_bias=None, log_linear=None):
     """The GP's kernel matrix between the rows of A (n × q) and B (m × q): the ARD RBF (:func:`rbf`), plus the
     bias exp(``log_bias``) and the linear term Σ_j w_j a_j b_j with w = exp(``log_linear``) (q,) where given."""
-    K = rbf(A, B, log_variance, log_lengthscales, xp)
+    K = rbf(A, B, log_variance, log_lengthscales)
     if log_bias is not None:
-        K = K + xp.exp(log_bias)
+        K = K + np.exp(log_bias)
     if log_linear is not None:
-        K = K + xp.dot(A * xp.exp(log_linear), B.T)
+        K = K + np.dot(A * np.exp(log_linear), B.T)
     return K
-
-
-def kernel_diagonal(A, log_variance, log_bias=None, log_linear=None, xp=anp):
-    """(n,) k(a_n, a_n) of :func:`kernel`: s² (+ b) (+ Σ_j w_j a_nj²)."""
-    diagonal = xp.exp(log_variance) * xp.ones(A.shape[0])
-    if log_bias is not None:
-        diagonal = diagonal + xp.exp(log_bias)
-    if log_linear is not None:
-        diagonal = diagonal + xp.sum(A**2 * xp.exp(log_linear), 1)
-    return diagonal
 
 
 class Layout:

@@ -37,8 +37,8 @@ Choices where the thesis is silent or ambiguous:
 * New points: their latent positions maximise the predictive likelihood of the trained sparse GP
   (mean σ⁻² K_xM Σ K_MN Y, variance k(x,x) − K_xM K_MM⁻¹ K_Mx + K_xM Σ K_Mx + σ², eq. 29 with
   eq. 31–32), each started from the latent point of its nearest training point in data space;
-  the model itself is not refitted. Each point is optimised on its own (a modified Newton method
-  run on all of them at once, :func:`_compiled_newton_step`), so a point's position does not
+  the model itself is not refitted. Each point is optimised on its own (a modified Newton method on
+  the analytic Hessian, :mod:`holigrasp.gplvm.predictive`), so a point's position does not
   depend on the batch it came in: ``transform`` on a subset gives the subset's rows of the whole
   (scikit-learn's ``check_methods_subset_invariance``; one L-BFGS run over the joint vector did not).
 * The latent prior p(X) of eq. 35–36: none by default (the uninformative prior of [138], which the
@@ -50,13 +50,9 @@ Choices where the thesis is silent or ambiguous:
 from __future__ import annotations
 
 import warnings
-from functools import lru_cache
 from numbers import Integral, Real
 
-import jax
-import jax.numpy as anp
 import numpy as np
-from jax.scipy.linalg import solve_triangular
 from scipy.cluster import hierarchy
 from scipy.linalg import cho_solve
 from scipy.optimize import minimize
@@ -67,12 +63,8 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from holigrasp.gplvm.bound import Layout, kernel, kernel_diagonal, negative_objective, objective_terms, rbf
-
-NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
-NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
-NEWTON_FTOL = 2.2e-9  # ... or whose objective fell by less than this share (L-BFGS-B's default ftol, as before)
-
+from holigrasp.gplvm.bound import Layout, kernel, negative_objective, objective_terms, rbf
+from holigrasp.gplvm.predictive import newton_latent
 
 VANISHED = 1e-6  # an RBF part whose s² is below this share of the data's variance has left the model (fit warns)
 KERNELS = ("rbf", "rbf+bias", "rbf+linear", "rbf+linear+bias")  # the ``kernel`` parameter's choices
@@ -82,58 +74,6 @@ def kernel_terms(name: str) -> tuple[bool, bool]:
     """(bias, linear): the optional terms a ``kernel`` name adds to the ARD RBF."""
     terms = name.split("+")
     return "bias" in terms, "linear" in terms
-
-
-@lru_cache(maxsize=64)
-def _compiled_newton_step(d: int, m: int, q: int, bias: bool = False, linear: bool = False):
-    """jit-compiled step of the per-point modified Newton method on the negative predictive log-likelihood.
-
-    Point i's objective (data row y_i, latent x_i) is
-    ``½ ‖y_i − k(x_i, Z) W‖² / v_i + ½ d log v_i`` with mean weights W = Σ K_MN Y / σ² and variance
-    ``v_i = k(x_i, x_i) − ‖L_mm⁻¹ k‖² + ‖L_Σ⁻¹ k‖² + σ²`` (k(x, x) = s² for the RBF alone; ``bias`` and
-    ``linear``: the kernel's optional terms, :func:`holigrasp.gplvm.bound.kernel`) (eq. 29 with q(f_M) of eq. 31–32; L_Σ is the
-    Cholesky factor of Σ⁻¹ = K_MM + K_MN K_NM / σ²). The points do not interact, so each takes its
-    own step: Newton's direction on the Hessian with its eigenvalues replaced by their magnitudes
-    (at least 1e-8 of the largest; Nocedal & Wright §3.4), so it always descends, then the longest
-    of 1, ½, … ½¹⁹ that meets Armijo's condition (c₁ = 1e-4). A point stops when no step is
-    accepted, its move is below :data:`NEWTON_TOL` in every coordinate, or its objective fell by
-    less than :data:`NEWTON_FTOL` of itself (far from the inducing points the objective flattens
-    towards a constant and a point would otherwise drift outwards for every iteration allowed).
-    Returns the new latent points and which of them are still moving.
-    """
-
-    def point(x, y, Z, W, L_mm, L_sigma, log_var, log_ell, noise, log_bias, log_linear):
-        terms = (log_bias if bias else None, log_linear if linear else None)
-        k = kernel(x[None, :], Z, log_var, log_ell, *terms)[0]
-        a = solve_triangular(L_mm, k, lower=True)
-        b = solve_triangular(L_sigma, k, lower=True)
-        k_xx = kernel_diagonal(x[None, :], log_var, *terms)[0] if bias or linear else anp.exp(log_var)
-        var = k_xx - a @ a + b @ b + noise
-        return 0.5 * anp.sum((y - k @ W) ** 2) / var + 0.5 * d * anp.log(var)
-
-    shared = (None,) * 9  # Z, W, L_mm, L_sigma, log_var, log_ell, noise, log_bias, log_linear
-    value_grad = jax.vmap(jax.value_and_grad(point), in_axes=(0, 0, *shared))
-    hessian = jax.vmap(jax.hessian(point), in_axes=(0, 0, *shared))
-    trials = jax.vmap(jax.vmap(point, in_axes=(0, None, *shared)), in_axes=(0, 0, *shared))
-    steps = 0.5 ** anp.arange(NEWTON_HALVINGS)
-
-    def step(X, Y, moving, *constants):
-        f, g = value_grad(X, Y, *constants)
-        eigenvalues, V = anp.linalg.eigh(hessian(X, Y, *constants))
-        floor = 1e-8 * anp.maximum(1.0, anp.max(anp.abs(eigenvalues), axis=1, keepdims=True))
-        scaled = anp.einsum("nji,nj->ni", V, g) / anp.maximum(anp.abs(eigenvalues), floor)
-        direction = -anp.einsum("nij,nj->ni", V, scaled)
-        slope = anp.sum(g * direction, axis=1)
-        f_trial = trials(X[:, None, :] + steps[None, :, None] * direction[:, None, :], Y, *constants)
-        accepted = anp.isfinite(f_trial) & (f_trial <= f[:, None] + 1e-4 * steps[None, :] * slope[:, None])
-        found = anp.any(accepted, axis=1) & moving
-        chosen = anp.argmax(accepted, axis=1)
-        move = anp.where(found[:, None], steps[chosen][:, None] * direction, 0.0)
-        decrease = f - anp.take_along_axis(f_trial, chosen[:, None], axis=1)[:, 0]
-        return X + move, (found & (anp.max(anp.abs(move), axis=1) > NEWTON_TOL)
-                          & (decrease > NEWTON_FTOL * anp.maximum(1.0, anp.abs(f))))  # fmt: skip
-
-    return jax.jit(step)
 
 
 def stable_cholesky(A: np.ndarray, jitter: float) -> np.ndarray:
@@ -332,11 +272,11 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
 
     def _kernel(self, A, B) -> np.ndarray:
         """The fitted GP's kernel matrix (with its optional terms): the predictive distribution's."""
-        return kernel(A, B, np.log(self.variance_), np.log(self.lengthscales_), *self._terms(), xp=np)
+        return kernel(A, B, np.log(self.variance_), np.log(self.lengthscales_), *self._terms())
 
     def _proximity(self, A, B) -> np.ndarray:
         """The fitted kernel's RBF part: what the clusters are read from (module docstring)."""
-        return rbf(A, B, np.log(self.variance_), np.log(self.lengthscales_), xp=np)
+        return rbf(A, B, np.log(self.variance_), np.log(self.lengthscales_))
 
     def transform(self, Y):
         """(N, q) latent positions of new data under the trained model (module docstring)."""
@@ -350,19 +290,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         Sigma_inv = Kmm + Kmn @ Kmn.T / noise
         L_sigma = stable_cholesky(Sigma_inv, self.jitter)
         weights = cho_solve((L_sigma, True), Kmn @ self._train) / noise
-        constants = (Z, weights, stable_cholesky(Kmm, self.jitter), L_sigma, np.log(self.variance_),
-                     np.log(self.lengthscales_), noise)  # fmt: skip
-        bias, linear = kernel_terms(self.kernel)
-        log_bias, log_linear = self._terms()
-        constants += (0.0 if log_bias is None else log_bias,
-                      np.zeros(self.n_components) if log_linear is None else log_linear)  # fmt: skip
-        step = _compiled_newton_step(Yc.shape[1], len(Z), self.n_components, bias, linear)
-        X, moving = self.latent_[nearest], np.ones(len(Yc), bool)
-        for _ in range(self.max_iter):
-            X, moving = step(X, Yc, moving, *constants)
-            if not np.any(moving):
-                break
-        return np.asarray(X, dtype=np.float64)
+        return newton_latent(self.latent_[nearest], Yc, Z, weights, stable_cholesky(Kmm, self.jitter), L_sigma,
+                             self.variance_, self.lengthscales_, noise, self.bias_, self.linear_, self.max_iter)  # fmt: skip
 
     def predict_latent(self, latent) -> np.ndarray:
         """Hard cluster labels of (N, q) latent points."""

@@ -75,6 +75,11 @@ def gap_text(results: pd.DataFrame) -> str:
     )
 
 
+def class_order(labels) -> list[str]:
+    """Class names in reading order: whole numbers by value (Vowel's 0, 1, 2, …, 10), then the rest alphabetically."""
+    return sorted(set(labels), key=lambda label: (0, int(label), "") if label.isdigit() else (1, 0, label))
+
+
 def latent_figure(latent: pd.DataFrame) -> plt.Figure:
     """Per dataset: CGPLVM latent points coloured by cluster, marker by true class, inducing points as crosses."""
     datasets = list(dict.fromkeys(latent.dataset))
@@ -86,7 +91,8 @@ def latent_figure(latent: pd.DataFrame) -> plt.Figure:
         frame = latent[latent.dataset == dataset]
         points, inducing = frame[frame.kind == "point"], frame[frame.kind == "inducing"]
         colours = ("tab10", 9) if points.cluster.max() < 10 else ("tab20", 19)  # Vowel has 11 clusters
-        for i, (label, group) in enumerate(points.groupby("label", sort=True)):
+        for i, label in enumerate(class_order(points.label)):
+            group = points[points.label == label]
             ax.scatter(group.z1, group.z2, c=group.cluster, cmap=colours[0], vmin=0, vmax=colours[1], s=14,
                        marker=markers[i % len(markers)], label=f"class {label}")  # fmt: skip
         ax.scatter(inducing.z1, inducing.z2, c="black", marker="X", s=90, label="inducing points")
@@ -115,7 +121,7 @@ def split_counts(results: pd.DataFrame) -> str:
         text += (
             " ("
             + "; ".join(f"{n} for {' and '.join(names)}" for n, names in others.items())
-            + ", to keep the pipeline within its time budget)"
+            + ": dataset_splits in params.yaml)"
         )
     return text
 
