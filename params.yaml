@@ -296,8 +296,8 @@ uci_clustering:
   workers: 2                # processes over (dataset, experiment, split); the output does not depend on it
   datasets: [iris, wine, vowel, balance]  # Tables 0.7-0.8; Olivetti, UMist, Gesture are not available offline
   splits: 10                # random stratified splits per dataset and experiment (thesis: 10)
-  dataset_splits: {vowel: 5, balance: 5}  # fewer for the two larger datasets: with 10 they took 17 of the stage's 26 CPU
-                            # minutes (2026-12-21), which would take the stages before the grasping ones past their 15
+  dataset_splits: {}        # per-dataset exceptions to splits, e.g. {vowel: 5}; none since the GP-LVM code is numba
+                            # (the stage with all four at 10 splits: 4.2 minutes, 2026-12-22; README)
   cv_folds: 5               # cross-validation in the labelled 30/70 experiment (thesis: 5)
   unlabelled_cv_folds: 5    # the unlabelled 70/30 experiment's selection by CHI / AIC (thesis: 5; 1 = one fit on the training part)
   standardise_grid: [false, true]  # preprocessing: none or standardisation (Table 0.5); the GP-LVMs' too in the labelled experiment

@@ -173,7 +173,8 @@ def _newton(X0, Y, Z, W, L_mm, L_sigma, s2, inv_ell2, noise, bias, w, max_iter):
 def _arguments(Z, W, L_mm, L_sigma, variance, lengthscales, noise, bias, linear):
     q = Z.shape[1]
     contiguous = [np.ascontiguousarray(a, dtype=np.float64) for a in (Z, W, L_mm, L_sigma)]
-    inv_ell2 = 1.0 / np.broadcast_to(np.asarray(lengthscales, np.float64), (q,)) ** 2
+    with np.errstate(over="ignore"):  # a lengthscale ARD sent to ∞ (or near it): that dimension is ignored, 1 / ℓ² = 0
+        inv_ell2 = 1.0 / np.broadcast_to(np.asarray(lengthscales, np.float64), (q,)) ** 2
     w = np.zeros(q) if linear is None else np.ascontiguousarray(linear, dtype=np.float64)
     return (*contiguous, float(variance), np.ascontiguousarray(inv_ell2), float(noise), float(bias), w)
 
