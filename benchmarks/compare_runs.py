@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import statistics
 import sys
 from pathlib import Path
 
@@ -55,6 +56,14 @@ def agreement(old: dict, new: dict) -> list[tuple[tuple[str, str, str], tuple, t
     return sorted(rows)
 
 
+def median_moves(rows) -> str:
+    """How far the ratios' medians moved between the runs (|later / earlier − 1|), in words: the largest and the median
+    move. Beside the strict test it says how much: a ratio timed to ±1 % can miss by 1.5 %."""
+    moves = [abs(b[0] / a[0] - 1.0) * 100.0 for _, a, b, _ in rows]
+    return (f"The medians moved by {max(moves):.2g} % at most, and by {statistics.median(moves):.2g} % or less for "
+            "half of them.")  # fmt: skip
+
+
 AGREEMENT = "Repeatability: this run's ratios against the previous run's"
 
 
@@ -79,7 +88,7 @@ def with_agreement(text: str, previous: str | None, rerun: list[str]) -> str:
              "Each run-by-run ratio of the benchmarks run this time against the same ratio in BENCHMARKS.md as it "
              "was before this run (benchmarks/compare_runs.py): the two runs agree on a ratio when each median "
              "lies within the other run's min–max.", "",
-             f"{sum(ok for *_, ok in rows)} of {len(rows)} ratios agree.", ""]  # fmt: skip
+             f"{sum(ok for *_, ok in rows)} of {len(rows)} ratios agree. {median_moves(rows)}", ""]  # fmt: skip
     disagree = [r for r in rows if not r[3]]
     if disagree:
         lines += ["| benchmark | row | column | previous | this run |", "|---|---|---|---|---|"]
@@ -103,7 +112,8 @@ def main() -> None:
         print(f"| {section} | {label} | {a[0]:.3g} ({a[1]:.3g}–{a[2]:.3g}) | {b[0]:.3g} ({b[1]:.3g}–{b[2]:.3g}) | "
               f"{'yes' if ok else '**no**'} |")  # fmt: skip
     agree = sum(ok for *_, ok in rows)
-    print(f"\n{agree} of {len(rows)} ratios agree; {len(old.keys() ^ new.keys())} are in one run only.")
+    print(f"\n{agree} of {len(rows)} ratios agree; {len(old.keys() ^ new.keys())} are in one run only. "
+          f"{median_moves(rows)}")  # fmt: skip
     sys.exit(0 if agree == len(rows) else 1)
 
 

@@ -65,11 +65,13 @@ def test_the_repeatability_section_compares_only_the_benchmarks_run_again_and_re
     text = benchmarks("30 (25–36)", "5.4 (5.3–5.5)", other="9 (8–10)")
     once = with_agreement(text, previous, rerun=["The building blocks."])
     assert f"## {AGREEMENT}" in once and "2 of 3 ratios agree." in once  # "Another benchmark" was not rerun
+    # 34.8 → 30, 3 → 3, 5.06 → 5.4
+    assert "2 of 3 ratios agree. The medians moved by 14 % at most, and by 6.7 % or less for half of them." in once
     assert (
         "| Protocol building blocks | kNN vote | peer / ours, run by run | 5.06 (4.99–5.32) | 5.4 (5.3–5.5) |" in once
     )
     twice = with_agreement(once, once, rerun=["The building blocks."])
-    assert twice.count(f"## {AGREEMENT}") == 1 and "3 of 3 ratios agree." in twice
+    assert twice.count(f"## {AGREEMENT}") == 1 and "3 of 3 ratios agree. The medians moved by 0 % at most" in twice
     assert with_agreement(text, None, rerun=["The building blocks."]) == text
 
 
