@@ -38,6 +38,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from holigrasp.gplvm.bound import _rbf_matrix
+
 NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
 NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
 NEWTON_FTOL = 2.2e-9  # ... or whose objective fell by less than this share (L-BFGS-B's default ftol)
@@ -71,17 +73,8 @@ def _backward(L, b):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _kernel_row(x, Z, s2, inv_ell2, bias, w):  # pragma: no cover - compiled
     """(k(x, Z) (M,), its RBF part (M,), k(x, x)) of the GP's kernel at one latent point x (q,)."""
-    m, q = Z.shape
-    rbf, k = np.empty(m), np.empty(m)
-    for j in range(m):
-        acc, lin = 0.0, 0.0
-        for a in range(q):
-            t = x[a] - Z[j, a]
-            acc += t * t * inv_ell2[a]
-            lin += w[a] * x[a] * Z[j, a]
-        rbf[j] = s2 * np.exp(-0.5 * acc)
-        k[j] = rbf[j] + bias + lin
-    return k, rbf, s2 + bias + np.sum(w * x * x)
+    rbf = _rbf_matrix(x.reshape((1, x.size)), Z, s2, inv_ell2)[0]
+    return rbf + bias + Z @ (w * x), rbf, s2 + bias + np.sum(w * x * x)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")  # a negative variance gives NaN, not an exception
