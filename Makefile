@@ -43,7 +43,7 @@ test: system-libs $(STAMP)
 	$(PY) -m pytest -q -n auto --dist loadfile
 
 bench: system-libs $(STAMP)
-	$(PY) benchmarks/run.py --out BENCHMARKS.md --rounds 3
+	$(PY) benchmarks/run.py --out BENCHMARKS.md --rounds 5
 
 report: system-libs $(STAMP)
 	dvc repro report

@@ -5,7 +5,7 @@ GPy 1.15 ``SparseGPLVM`` (the same Titsias bound; our β = 0 objective equals it
 ``log_likelihood()``) is optimised with L-BFGS and clustered by k-means on its latent means,
 as a user of GPy would; ours assigns points through the inducing points (CGPLVM, β = 1) and, for
 the like-for-like fit, the plain sparse GP-LVM (β = 0) with the same rule. The first run of each
-method is reported on its own; then the methods take turns, 3 warm runs each per round of run.py,
+method is reported on its own; then the methods take turns, 15 warm runs each shared among the rounds of run.py,
 and the ratio is taken run by run. Our bound is numba code, compiled once per machine (for every
 problem shape at once) and cached on disk; that compilation is timed on its own, in a fresh process
 with an empty cache directory, so the first run here loads it and compiles nothing.
@@ -28,10 +28,11 @@ from sklearn.preprocessing import StandardScaler
 
 from holigrasp.gplvm.cgplvm import CGPLVM
 
-from timing import conditions, interleaved, ratio, spread
+from timing import conditions, interleaved, per_round, pooled, ratio, spread
 
 SEEDS = (0, 1, 2)
 M = 12
+COMPILES = 5  # fresh processes timing the compilation in all, shared among the rounds of run.py (timing.per_round)
 
 
 METHODS = ("GPy SparseGPLVM + k-means (peer)", "holigrasp GP-LVM (β = 0)", "holigrasp CGPLVM (β = 1)")
@@ -50,7 +51,7 @@ def _labels(method: str, Y: np.ndarray, k: int, seed: int) -> np.ndarray:
 
 
 def _dataset_rows(loader) -> list[list]:
-    """The three methods on one dataset: a first run each, then 3 warm runs taking turns."""
+    """The three methods on one dataset: a first run each, then warm runs taking turns (15 each in all)."""
     X, y = loader(return_X_y=True)
     Y = StandardScaler().fit_transform(X)
     k = len(np.unique(y))
@@ -66,7 +67,7 @@ def _dataset_rows(loader) -> list[list]:
         t0 = time.perf_counter()
         fit_seeds(name)
         first[name] = time.perf_counter() - t0
-    times = interleaved({name: (lambda n=name: fit_seeds(n)) for name in METHODS}, repeats=3, warmup=0)
+    times = interleaved({name: (lambda n=name: fit_seeds(n)) for name in METHODS}, repeats=15, warmup=0)
     rows = []
     for name in METHODS:
         per_fit = [t / len(SEEDS) for t in times[name]]
@@ -96,7 +97,7 @@ def compile_seconds() -> float:
 
 
 def run() -> dict:
-    compiled = [compile_seconds() for _ in range(3)]
+    compiled = pooled({"compile": [compile_seconds() for _ in range(per_round(COMPILES))]})["compile"]
     rows = [row for loader in (load_iris, load_wine) for row in _dataset_rows(loader)]
     rows.append(["any", "numba compiles our bound and its gradient (once per machine)", spread(compiled), "",
                  "", "", "", ""])  # fmt: skip
@@ -105,8 +106,8 @@ def run() -> dict:
         "columns": [
             "dataset",
             "method",
-            "first run, s per fit (the compilation: median (min–max) of 3 fresh processes)",
-            "warm, s per fit: median (min–max) of 3",
+            f"first run, s per fit (the compilation: median (min–max) of {COMPILES} fresh processes)",
+            "warm, s per fit: median (min–max) of 15",
             "GPy time / this, run by run",
             "mean AMI",
             "min AMI",

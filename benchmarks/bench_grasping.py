@@ -112,7 +112,7 @@ def run() -> dict:
                           [np.random.default_rng(0)] * len(grasps))  # fmt: skip
 
     times = interleaved({"query": query_ours, "rank": rank_ours, "brute": rank_brute, "features": features_all},
-                        repeats=5)  # fmt: skip
+                        repeats=15)  # fmt: skip
     n_query = len(queries)
     n_grasps = int(np.mean([len(g) for _, g, _ in described]))
     rows = [
@@ -128,7 +128,7 @@ def run() -> dict:
     dims = len([c for cols in groups.values() for c in cols])
     return {
         "title": f"Task grasp planning ({n_query} held-out queries, {n_grasps} synthesized grasps each, D = {dims})",
-        "columns": ["what", "unit", "median (min–max) of 5 interleaved runs", "peer / ours, run by run"],
+        "columns": ["what", "unit", "median (min–max) of 15 interleaved runs", "peer / ours, run by run"],
         "rows": rows,
         "notes": f"Target: a query under 500 ms on one core. {conditions()}.",
     }

@@ -24,10 +24,11 @@ from mcap.writer import CompressionType, Writer
 from holigrasp.camera import Intrinsics
 from holigrasp.io import ros2
 
-from timing import conditions, interleaved, ratio, spread
+from timing import conditions, interleaved, pooled, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
 FRAMES, WIDTH, HEIGHT = 300, 640, 480
+RUNS = 10  # timed runs (fresh processes) of each contender in all, shared among run.py's rounds
 
 OURS = (
     """
@@ -110,7 +111,8 @@ def run() -> dict:
         (work / "labels.yaml").write_text(json.dumps({"long.mcap": {"category": "mug"}}), encoding="utf-8")
         peaks: dict[str, list[float]] = {"ours": [], "peer": []}
         times = interleaved({"ours": lambda: peak_run(OURS, work, peaks["ours"]),
-                             "peer": lambda: peak_run(PEER, work, peaks["peer"])}, repeats=3, warmup=0)  # fmt: skip
+                             "peer": lambda: peak_run(PEER, work, peaks["peer"])}, repeats=RUNS, warmup=0)  # fmt: skip
+        peaks = pooled(peaks)  # with the earlier rounds', as the times are (run.py --rounds)
     rows = [
         [f"ingest_recordings, ours (index, pair, decode, write {FRAMES} captures)", "s", spread(times["ours"]), ""],
         ["", "peak resident MB", spread(peaks["ours"]), ""],
@@ -120,7 +122,7 @@ def run() -> dict:
     ]  # fmt: skip
     return {
         "title": f"Ingest of one {FRAMES}-frame {WIDTH}×{HEIGHT} recording ({size / 1e6:.0f} MB)",
-        "columns": ["what", "unit", "median (min–max) of 3 interleaved runs", "peer / ours, run by run"],
+        "columns": ["what", "unit", f"median (min–max) of {RUNS} interleaved runs", "peer / ours, run by run"],
         "rows": rows,
         "notes": "Each run is a fresh process (interpreter start included in the time). Target: ours well under "
                  f"1 GB peak whatever the recording's length. {conditions()}.",

@@ -1,6 +1,7 @@
 """Metric learning on the default affordance features: one RLMCA fit against LMNN and NCA.
 
-Same data in one run, each fit repeated 3 times after a warm-up, the methods taking turns (timing.py): the stacked features of ``data/features/objects.parquet`` (run
+Same data in one run, each fit repeated 10 times (shared among run.py's rounds, a warm-up in each), the
+methods taking turns (timing.py): the stacked features of ``data/features/objects.parquet`` (run
 ``make repro`` first), the Pouring labels, one stratified 70/30 split, standardised; every
 method projects to d = 3 and a 3-NN classifier scores the test part. Peers: metric-learn's
 LMNN (0.7.0, through :mod:`holigrasp.metric.compat`) and scikit-learn's
@@ -67,7 +68,7 @@ def run() -> dict:
             warnings.simplefilter("ignore")
             return model.fit(Xa, ya)
 
-    times = interleaved({name: (lambda m=model: fit(m)) for name, model in methods.items()}, repeats=3)
+    times = interleaved({name: (lambda m=model: fit(m)) for name, model in methods.items()}, repeats=10)
     ours = times["RLMCA (holigrasp, c=1, λ=300)"]
     rows = []
     for name, model in methods.items():  # each fitted by the runs above; scored on its last fit
@@ -90,7 +91,7 @@ def run() -> dict:
         "title": f"Metric learning on the affordance features (N={len(X)}, D={X.shape[1]}, d=3)",
         "columns": [
             "what",
-            "seconds, median (min–max) of 3 interleaved fits",
+            "seconds, median (min–max) of 10 interleaved fits",
             "time / RLMCA, run by run",
             "test F1",
             "test accuracy",

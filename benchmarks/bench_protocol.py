@@ -1,7 +1,7 @@
 """The protocols' building blocks against the library each replaces, on the pipeline's own data.
 
-Each pair is timed 5 times in turn per round of run.py after a warm-up, threads pinned (timing.py), and its outputs
-compared on the same input:
+Each pair is timed 15 times in turn (shared among the rounds of run.py, a warm-up in each), threads pinned
+(timing.py), and its outputs compared on the same input:
 
 * the compiled margin objective (value and gradient of eq. 42's data terms, the impostors found on
   a grid) against the N × N NumPy reference it is tested with, at the random start and at the
@@ -86,7 +86,7 @@ def run() -> dict:
         Z = X @ L.T
         contenders = {"ours": lambda Z=Z: margin_loss_grad(Z, targets, y, weights, 1.0, 2.0, "smooth_hinge"),
                       "ref": lambda Z=Z: _reference(Z, targets, y, weights, 2.0)}  # fmt: skip
-        times = interleaved(contenders, repeats=5)
+        times = interleaved(contenders, repeats=15)
         (v, g), (rv, rg) = contenders["ours"](), contenders["ref"]()
         agree = (
             f"value rel. {abs(v - rv) / abs(rv):.1e}, gradient max rel. {np.abs(g - rg).max() / np.abs(rg).max():.1e}"
@@ -101,7 +101,7 @@ def run() -> dict:
             "dual": lambda: LinearSVC(dual=True, tol=1e-6, max_iter=10000, random_state=0).fit(X, y)}  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        times = interleaved(svms, repeats=5)
+        times = interleaved(svms, repeats=15)
         fitted = {name: fn() for name, fn in svms.items()}
     objective = {name: _svm_objective(m, X, y) for name, m in fitted.items()}
     for peer in ("primal", "dual"):
@@ -113,7 +113,7 @@ def run() -> dict:
     Pa, Pb, ya, _ = train_test_split(P, y[:264], test_size=0.3, stratify=y[:264], random_state=0)
     knns = {"ours": lambda: KNearestClassifier(3).fit(Pa, ya).predict(Pb),
             "peer": lambda: KNeighborsClassifier(3).fit(Pa, ya).predict(Pb)}  # fmt: skip
-    times = interleaved(knns, repeats=5)
+    times = interleaved(knns, repeats=15)
     same = int((knns["ours"]() == knns["peer"]()).sum())
     rows.append(["kNN vote, fit + predict, 185 → 79 rows", spread(times["ours"], 1e3), "KNeighborsClassifier(3)",
                  spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), f"{same} of {len(Pb)} labels equal"])  # fmt: skip
@@ -123,7 +123,7 @@ def run() -> dict:
     bandwidth = float(estimate_bandwidth(W, quantile=0.2))
     shifts = {"ours": lambda: mean_shift(W, bandwidth),
               "peer": lambda: MeanShift(bandwidth=bandwidth, bin_seeding=True).fit(W)}  # fmt: skip
-    times = interleaved(shifts, repeats=5)
+    times = interleaved(shifts, repeats=15)
     centres, labels = shifts["ours"]()
     peer = shifts["peer"]()
     agree = f"{len(centres)} centres, labels {'equal' if np.array_equal(labels, peer.labels_) else 'DIFFER'}"
@@ -131,7 +131,7 @@ def run() -> dict:
                  spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), agree])  # fmt: skip
     return {
         "title": "Protocol building blocks against the libraries they replace",
-        "columns": ["ours", "ms, median (min–max) of 5", "peer", "peer ms", "peer / ours, run by run", "same answer"],
+        "columns": ["ours", "ms, median (min–max) of 15", "peer", "peer ms", "peer / ours, run by run", "same answer"],
         "rows": rows,
         "notes": f"A ratio whose range holds 1 is a tie. {conditions()}.",
     }

@@ -74,7 +74,7 @@ def run() -> dict:
 
     matrix = {}
     times = interleaved({"grid": lambda: matrix.setdefault("S", similarity_matrix(clouds, grid, poses)),
-                         "direct": sampled_direct}, repeats=3)  # fmt: skip
+                         "direct": sampled_direct}, repeats=10)  # fmt: skip
     evaluations = N_CLOUDS * (N_CLOUDS - 1) / 2 * len(poses)
     direct_full = [t * evaluations / SAMPLED for t in times["direct"]]
     # agreement: the grid's symmetrised best over poses against the direct one, on sampled distinct pairs
@@ -96,7 +96,7 @@ def run() -> dict:
     return {
         "title": f"Grasp similarity matrix, eq. 45–46 ({N_CLOUDS} box clouds of {pp.box_points} points, "
                  f"l = {len(poses)} poses, σ = {pp.sigma_m * 1000:g} mm)",
-        "columns": ["what", "unit", "median (min–max) of 3 interleaved runs", "peer / ours, run by run"],
+        "columns": ["what", "unit", "median (min–max) of 10 interleaved runs", "peer / ours, run by run"],
         "rows": rows,
         "notes": (f"Issue target: the whole matrix under 120 s on 2 cores. The peer covers "
                   f"{evaluations:.3g} (pair, pose) evaluations by scaling its {SAMPLED} timed ones. Largest "

@@ -8,8 +8,8 @@ stage starts it); both write byte-identical results (checked). (2) The ``retrain
 project when nothing changed (empty inbox; a dry run that saves no experiment) against a plain
 no-op ``dvc repro``, with a temporary Prefect server already running (Prefect's test harness, its
 start-up not counted): the difference is the flow's scheduling overhead (target under 15 s). The stage
-runs take a minute each, so each executor runs 3 times in all, shared among the rounds of run.py; the flow
-and dvc repro take seconds and run 3 times in every round.
+runs take a minute each, so each executor runs 5 times in all, shared among the rounds of run.py; the flow
+and dvc repro take seconds and run 15 times in all.
 """
 
 from __future__ import annotations
@@ -23,11 +23,11 @@ from pathlib import Path
 
 import yaml
 
-from timing import conditions, interleaved, per_round, ratio, spread
+from timing import conditions, interleaved, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = 3  # timed stage runs of each executor in all, shared among the rounds of run.py (timing.per_round)
-FLOW_REPEATS = 3  # timed runs of the flow and of dvc repro per round (seconds each, so every round takes 3)
+RUNS = 5  # timed stage runs of each executor in all, shared among the rounds of run.py (timing.per_round)
+FLOW_RUNS = 15  # timed runs of the flow and of dvc repro in all (seconds each)
 DATA = ROOT / "data"
 
 
@@ -63,7 +63,7 @@ def run() -> dict:
         paths[name].write_text(yaml.safe_dump(raw, sort_keys=False), encoding="utf-8")
         (scratch / name).mkdir()
     stage_times = interleaved({name: (lambda n=name: _affordance_run(paths[n], scratch / n)) for name in paths},
-                              repeats=per_round(RUNS), warmup=0)  # fmt: skip
+                              repeats=RUNS, warmup=0)  # fmt: skip
     same = len({hashlib.sha256((scratch / n / "results.parquet").read_bytes()).hexdigest() for n in paths}) == 1
 
     os.environ.setdefault("PREFECT_HOME", str(scratch / "prefect"))
@@ -75,7 +75,7 @@ def run() -> dict:
 
     with prefect_test_harness(server_startup_timeout=120):
         flow_times = interleaved({"dvc": _dvc_noop, "flow": lambda: retrain(root=str(ROOT), save_experiment=False)},
-                                 repeats=FLOW_REPEATS, warmup=1)  # fmt: skip
+                                 repeats=FLOW_RUNS, warmup=1)  # fmt: skip
     overhead = [f - d for f, d in zip(flow_times["flow"], flow_times["dvc"], strict=True)]
     rows = [
         ["affordances stage (92 fits), 2 local processes (peer)", "s", spread(stage_times["local"]), ""],

@@ -56,7 +56,7 @@ def run() -> dict:
         for frame in frames:
             segment_object(frame, seg, seg.seed)
 
-    times = interleaved({"ours": ours, "peer": peer, "whole": whole}, repeats=5)
+    times = interleaved({"ours": ours, "peer": peer, "whole": whole}, repeats=15)
     per_frame = 1000 / len(frames)
     points = int(np.mean([len(c) for c in clouds]))
     title = f"Support-plane RANSAC ({len(frames)} frames of about {points:,} points, {seg.plane_iterations} planes)"
@@ -69,7 +69,7 @@ def run() -> dict:
     ]  # fmt: skip
     return {
         "title": title,
-        "columns": ["what", "unit", "median (min–max) of 5 interleaved runs", "peer / ours, run by run"],
+        "columns": ["what", "unit", "median (min–max) of 15 interleaved runs", "peer / ours, run by run"],
         "rows": rows,
         "notes": f"{agree} {conditions()}.",
     }

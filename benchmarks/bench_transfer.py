@@ -63,7 +63,7 @@ def run() -> dict:
 
     same = sum(a.candidate == b.candidate and a.prototype == b.prototype
                for a, b in zip(search(tp.prune)(), search(0.0)(), strict=True))  # fmt: skip
-    times = interleaved({"pruned": search(tp.prune), "full": search(0.0)}, repeats=5)
+    times = interleaved({"pruned": search(tp.prune), "full": search(0.0)}, repeats=15)
     kept = np.mean([(ok & (v >= tp.prune * v.max())[None]).sum() / max(ok.sum(), 1) for v, _, _, ok in cases])
     n = len(cases)
     rows = [
@@ -75,7 +75,7 @@ def run() -> dict:
     return {
         "title": f"Holistic transfer: f_t pruning ({n} captures, {tp.candidates} candidate frames, "
                  f"{len(densities)} prototypes, M = {tp.samples})",
-        "columns": ["what", "unit", "median (min–max) of 5 interleaved runs", "peer / ours, run by run"],
+        "columns": ["what", "unit", "median (min–max) of 15 interleaved runs", "peer / ours, run by run"],
         "rows": rows,
         "notes": f"The same grasp chosen with and without pruning on {same} of {n} captures. {conditions()}.",
     }  # fmt: skip

@@ -4,8 +4,9 @@ Same data in one run: Iris, Wine, Vowel and Balance, and Breast Cancer (which th
 tuned on), 5 random stratified 70/30 splits each,
 standardised on the training part; both LMNNs learn the full metric with k = 3 and a 3-NN
 classifier scores the test part. Time is one fit, the two LMNNs taking turns on the same split
-(timing.py: a warm-up fit, then 5 each per round of run.py, the splits in turn, the ratio run by run; a
-timed unit of all five splits took minutes, and its three pairs in a round were too few to repeat). Below the table,
+(timing.py: a warm-up fit per round of run.py, 15 timed fits each in all, the splits in turn across the rounds,
+the ratio run by run; a timed unit of all five splits took minutes, and its three pairs in a round were too few
+to repeat). Below the table,
 Tables 0.3 and 0.4 as the ``uci_metric`` stage measured them (``data/uci/results.parquet``,
 written by ``make repro``) beside the thesis.
 """
@@ -13,6 +14,7 @@ written by ``make repro``) beside the thesis.
 from __future__ import annotations
 
 import warnings
+from itertools import product
 from pathlib import Path
 
 import numpy as np
@@ -27,10 +29,10 @@ from holigrasp.metric.compat import import_metric_learn
 from holigrasp.metric.lmnn import LMNN
 from holigrasp.report.uci_section import accuracy_table, dimension_table
 
-from timing import conditions, interleaved, ratio, spread
+from timing import conditions, interleaved, per_round, ratio, round_index, spread
 
 ROOT = Path(__file__).resolve().parents[1]
-REPEATS = 5  # timed fits of each contender per round of run.py, after a warm-up fit (the splits in turn)
+REPEATS = 15  # timed fits of each contender in all, shared among run.py's rounds (the splits in turn)
 RESULTS = ROOT / "data" / "uci" / "results.parquet"
 SPLITS = 5
 
@@ -53,17 +55,26 @@ def _dataset_row(name: str, ml) -> list:
         parts.append((scaler.transform(X[train]), scaler.transform(X[test]), y[train], y[test]))
     makers = {"ours": lambda: LMNN(k=3), "peer": lambda: ml.LMNN(n_neighbors=3, random_state=0)}
     fitted: dict[str, list] = {who: [None] * SPLITS for who in makers}
-    calls = dict.fromkeys(makers, 0)
+    # Each round goes on where the one before stopped (its warm-up fit and its share of the timed ones), so the
+    # rounds time every split alike.
+    calls = dict.fromkeys(makers, round_index() * (1 + per_round(REPEATS)))
 
-    def fit_next(who: str) -> None:  # the timed unit: one contender's fit on the next split, the two in step
-        Xa, _, ya, _ = parts[calls[who] % SPLITS]
+    def fit(who: str, split: int) -> None:
+        Xa, _, ya, _ = parts[split]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            fitted[who][calls[who] % SPLITS] = makers[who]().fit(Xa, ya)
+            fitted[who][split] = makers[who]().fit(Xa, ya)
+
+    def fit_next(who: str) -> None:  # the timed unit: one contender's fit on the next split, the two in step
+        fit(who, calls[who] % SPLITS)
         calls[who] += 1
 
     # One call per timing (min_seconds=0), so that the i-th timings of the two are on the same split.
     times = interleaved({who: (lambda w=who: fit_next(w)) for who in makers}, repeats=REPEATS, min_seconds=0.0)
+    # The splits this round did not reach, fitted untimed, for the accuracies.
+    for who, split in product(makers, range(SPLITS)):
+        if fitted[who][split] is None:
+            fit(who, split)
     accuracy = {who: [KNeighborsClassifier(3).fit(m.transform(Xa), ya).score(m.transform(Xb), yb)
                       for m, (Xa, Xb, ya, yb) in zip(fitted[who], parts, strict=True)] for who in makers}  # fmt: skip
     return [f"{name} {X.shape}", spread(times["ours"]), spread(times["peer"]), ratio(times["peer"], times["ours"]),
@@ -85,7 +96,7 @@ def run() -> dict:
     else:
         notes = f"{RESULTS} is missing: run `make repro` for the Table 0.3/0.4 comparison."
     notes = (
-        f"Both fitted in turn, a warm-up fit then {REPEATS} timed fits each per round, the splits in turn (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
+        f"Both fitted in turn, a warm-up fit per round, {REPEATS} timed fits each in all, the splits in turn (A ratio whose range holds 1 is a tie). {conditions()}.\n\n"
         + notes
     )
     return {
