@@ -291,6 +291,7 @@ uci_clustering:
   latent_grid: [2]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting
   inducing_per_cluster: [2]  # inducing points M = value x number of clusters
   beta_grid: [1.0]     # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0
+  prior: correlation        # what eq. 38 sums over K_MM's off-diagonal: covariance (the thesis's formula) or correlation (k / s², unit-free)
   ap_damping: [0.9]      # Affinity Propagation damping (Table 0.5: 0.5-0.97)
   birch_threshold: [0.5]  # Birch threshold (Table 0.5: 0.1-5)
   meanshift_quantile: [0.3]  # Mean Shift bandwidth quantile (Table 0.5: 0.001-0.98)

@@ -304,7 +304,10 @@ uci_clustering:
   pca_grid: [0, 2, 5, 10, 20]   # baseline PPCA dimensions for the latent >= 2 setting (0 = none, below D only)
   latent_grid: [2, 3]         # GP-LVM / CGPLVM latent dimensions for the latent >= 2 setting
   inducing_per_cluster: [1]  # inducing points M = value x number of clusters; 1 (no merging) lifts Wine from 0.54 to 0.80 and beats 2 and 4 on both; 8 did better on Iris only (BENCHMARKS.md, the GP-LVM gap)
-  beta_grid: [1.0, 10.0]     # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0
+  beta_grid: [1.0, 10.0, 100.0]  # CGPLVM prior precision beta (eq. 38); GP-LVM is beta = 0. 100 joined with the correlation prior
+  prior: correlation        # what eq. 38 sums over K_MM's off-diagonal: covariance (the thesis's formula, scales with the
+                            # data's units) or correlation (k / s², unit-free); correlation with beta up to 100 lifted labelled
+                            # Iris 0.659 -> 0.726 and Vowel 0.374 -> 0.402, covariance with the same grid did not (README)
   ap_damping: [0.5, 0.75, 0.97]      # Affinity Propagation damping (Table 0.5: 0.5-0.97)
   birch_threshold: [0.1, 0.5, 1.0, 5.0]  # Birch threshold (Table 0.5: 0.1-5)
   meanshift_quantile: [0.05, 0.2, 0.5]  # Mean Shift bandwidth quantile (Table 0.5: 0.001-0.98)

@@ -5,14 +5,19 @@ seeds), latent dimension 2. Every row fits one fixed setting on each training pa
 cross-validation, so a row differs from the stage's only in what it names) and scores the AMI of
 eq. 61 on the training labels plus the predicted test labels, as Table 0.7 does. The first row is
 the CGPLVM setting the stage chose most often before these measurements (since then it fits one
-inducing point per cluster and cross-validates standardisation); each row below changes one
+inducing point per cluster, cross-validates standardisation and puts eq. 38 on correlations with β
+up to 100); each row below changes one
 thing: the prior strength β, the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
 standardisation, the latent dimension, the latent prior p(X) (eq. 36: none, or N(0, α⁻¹ I)), the kernel's
-starting noise and lengthscale, the kernel (the ARD RBF, or with a bias and an ARD linear term added, as
+starting noise and lengthscale, the inducing inputs' start (a random subset or k-means centres), the
+L-BFGS cap, eq. 38 on correlations instead of covariances, the kernel (the ARD RBF, or with a bias and an ARD linear term added, as
 Lawrence's FGPLVM and GPy build theirs, or the isotropic RBF with one lengthscale, GPy's default), and how a model's clusters are read out — through the
 inducing points (ours), by k-means or by a full-covariance GMM (the baselines' GMM) on the latent
-points (as a GPy user would, and as the thesis's plain GP-LVM column may have been read). MB k-means on the same standardised data is the
+points (as a GPy user would, and as the thesis's plain GP-LVM column may have been read), or for the
+test points by their nearest training point's cluster in data space (no latent positions for them). MB k-means on the same standardised data is the
 reference the thesis's numbers agree with. Quality, not speed: one run, the time of each row beside it.
+The fits follow the machine's numerical kernels: run on the AMD AVX2 machine (2026-12-23) the cells of
+the rows measured before on the AVX-512 one moved by up to 0.02 (latent prior α = 1: Iris 0.553 → 0.572).
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = "labelled_30_70"
 BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
         "latent": 2, "readout": "inducing", "latent_precision": 0.0, "init_noise": 0.1, "init_lengthscale": 1.0, "kernel": "rbf",
-        "ard": True}  # fmt: skip
+        "ard": True, "init_inducing": "random", "max_iter": 300, "prior": "covariance"}  # fmt: skip
 VARIANTS = [
     ("CGPLVM as the stage fitted it before (β = 1, 2 inducing points per cluster, standardised)", {}),
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
@@ -86,6 +91,40 @@ VARIANTS = [
         "isotropic RBF, 1 inducing point per cluster, not standardised",
         {"ard": False, "inducing": 1, "standardise": False},
     ),
+    (
+        "1 inducing point per cluster, Z started at the k-means centres of the latent start",
+        {"inducing": 1, "init_inducing": "kmeans"},
+    ),
+    (
+        "1 inducing point per cluster, not standardised, Z started at k-means centres",
+        {"inducing": 1, "standardise": False, "init_inducing": "kmeans"},
+    ),
+    ("1 inducing point per cluster, L-BFGS up to 3000 iterations (300 before)", {"inducing": 1, "max_iter": 3000}),
+    (
+        "1 inducing point per cluster, not standardised, L-BFGS up to 3000 iterations",
+        {"inducing": 1, "standardise": False, "max_iter": 3000},
+    ),
+    (
+        "plain GP-LVM, 1 inducing point per cluster, not standardised, test points by their nearest training point",
+        {"beta": 0.0, "inducing": 1, "standardise": False, "readout": "nearest"},
+    ),
+    ("1 inducing point per cluster, eq. 38 on correlations (β = 1)", {"inducing": 1, "prior": "correlation"}),
+    (
+        "1 inducing point per cluster, eq. 38 on correlations, β = 100",
+        {"inducing": 1, "prior": "correlation", "beta": 100.0},
+    ),
+    (
+        "1 inducing point per cluster, not standardised, eq. 38 on correlations (β = 1)",
+        {"inducing": 1, "standardise": False, "prior": "correlation"},
+    ),
+    (
+        "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100",
+        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 100.0},
+    ),
+    (
+        "2 inducing points per cluster, not standardised, eq. 38 on correlations (β = 1)",
+        {"inducing": 2, "standardise": False, "prior": "correlation"},
+    ),
 ]
 
 
@@ -102,12 +141,16 @@ def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
                        latent_precision=setting["latent_precision"], n_restarts=setting["n_restarts"],
                        linkage=setting["linkage"], init=setting["init"], init_noise=setting["init_noise"],
                        init_lengthscale=setting["init_lengthscale"], kernel=setting["kernel"], ard=setting["ard"],
+                       init_inducing=setting["init_inducing"], max_iter=setting["max_iter"], prior=setting["prior"],
                        random_state=seed).fit(Yt)  # fmt: skip
         if setting["readout"] in ("kmeans", "gmm"):
             readout = (KMeans(k, n_init=10, random_state=seed) if setting["readout"] == "kmeans"
                        else GaussianMixture(k, covariance_type="full", random_state=seed, reg_covar=1e-5))  # fmt: skip
             labels = readout.fit_predict(model.latent_)
             predicted = readout.predict(model.transform(Ys))
+        elif setting["readout"] == "nearest":
+            labels = model.labels_
+            predicted = labels[((Ys[:, None, :] - Yt[None, :, :]) ** 2).sum(2).argmin(1)]
         else:
             labels, predicted = model.labels_, model.predict(Ys)
     return ami(np.r_[y[train], y[test]], np.r_[labels, predicted]), len(np.unique(labels))

@@ -19,11 +19,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from sklearn.model_selection import StratifiedShuffleSplit
-from sklearn.preprocessing import StandardScaler
 
 from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.datasets.uci import DatasetError, load
-from holigrasp.gplvm.cgplvm import CGPLVM
 from holigrasp.gplvm.protocol import (
     EXPERIMENTS,
     LATENT,
@@ -32,6 +30,7 @@ from holigrasp.gplvm.protocol import (
     RESULTS,
     TRAIN_SIZE,
     ClusteringSettings,
+    build,
     evaluate_split,
 )
 from holigrasp.io.tables import write_table
@@ -44,7 +43,7 @@ log = logging.getLogger(__name__)
 
 def settings_of(p: ClusteringParams) -> ClusteringSettings:
     return ClusteringSettings(p.cv_folds, tuple(p.standardise_grid), tuple(p.pca_grid), tuple(p.latent_grid),
-                              tuple(p.inducing_per_cluster), tuple(p.beta_grid), tuple(p.ap_damping),
+                              tuple(p.inducing_per_cluster), tuple(p.beta_grid), p.prior, tuple(p.ap_damping),
                               tuple(p.birch_threshold), tuple(p.meanshift_quantile), p.n_restarts, p.max_iter,
                               p.unlabelled_cv_folds)  # fmt: skip
 
@@ -68,10 +67,8 @@ def summary(results: pd.DataFrame) -> dict:
 def latent_rows(dataset: str, Y: np.ndarray, y: np.ndarray, setting: dict, params: ClusteringParams) -> list[dict]:
     """Latent points (with cluster and true label) and inducing points of a CGPLVM on the whole dataset."""
     k = len(np.unique(y))
-    model = CGPLVM(k, n_components=2, n_inducing=setting["inducing"], beta=setting["beta"],
-                   n_restarts=params.n_restarts, max_iter=params.max_iter,
-                   random_state=int(rng_for(params.seed, "uci-clustering-latent", dataset).integers(2**31)))  # fmt: skip
-    model.fit(StandardScaler().fit_transform(Y) if setting.get("standardise", True) else Y)
+    seed = int(rng_for(params.seed, "uci-clustering-latent", dataset).integers(2**31))
+    model = build("cgplvm", {**setting, "latent": 2}, k, settings_of(params), seed).fit(Y)[-1]
     rows = [{"dataset": dataset, "kind": "point", "index": i, "z1": float(a), "z2": float(b), "cluster": int(c),
              "label": str(t)} for i, ((a, b), c, t) in enumerate(zip(model.latent_, model.labels_, y, strict=True))]  # fmt: skip
     rows += [{"dataset": dataset, "kind": "inducing", "index": i, "z1": float(a), "z2": float(b), "cluster": int(c),

@@ -23,13 +23,13 @@ from holigrasp.gplvm.protocol import (
 
 pytestmark = pytest.mark.unit
 TINY = ClusteringSettings(cv_folds=2, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
-                          inducing_per_cluster=(2,), beta_grid=(1.0,), ap_damping=(0.9,), birch_threshold=(0.5,),
+                          inducing_per_cluster=(2,), beta_grid=(1.0,), prior="covariance", ap_damping=(0.9,), birch_threshold=(0.5,),
                           meanshift_quantile=(0.2,), n_restarts=1, max_iter=60,
                           unlabelled_cv_folds=2)  # fmt: skip
 
 
 def test_grids_follow_the_latent_setting():
-    full = ClusteringSettings(5, (False, True), (0, 2, 5, 10, 20), (2, 3), (2, 4), (1.0, 10.0), (0.5, 0.97),
+    full = ClusteringSettings(5, (False, True), (0, 2, 5, 10, 20), (2, 3), (2, 4), (1.0, 10.0), "covariance", (0.5, 0.97),
                               (0.1, 5.0), (0.05, 0.5), 2, 100, 5)  # fmt: skip
     assert {s["pca"] for s in grid("gmm", "d2", 3, 13, full)} == {2}
     assert {s["pca"] for s in grid("gmm", "d_ge2", 3, 13, full)} == {0, 2, 5, 10}  # below D only; 0 = no PCA
@@ -100,7 +100,8 @@ def test_labelled_selection_picks_the_best_cross_validated_setting_of_a_real_gri
     from sklearn.preprocessing import StandardScaler
 
     settings = ClusteringSettings(cv_folds=3, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
-                                  inducing_per_cluster=(2,), beta_grid=(1.0, 10.0), ap_damping=(0.9,),
+                                  inducing_per_cluster=(2,), beta_grid=(1.0, 10.0), prior="covariance",
+                                  ap_damping=(0.9,),
                                   birch_threshold=(0.1, 1.5), meanshift_quantile=(0.2,), n_restarts=1, max_iter=60,
                                   unlabelled_cv_folds=2)  # fmt: skip
     Y, y = load("iris")
@@ -140,7 +141,7 @@ def test_unlabelled_selection_picks_the_best_mean_chi_over_the_folds():
     from sklearn.preprocessing import StandardScaler
 
     settings = ClusteringSettings(cv_folds=3, standardise_grid=(True,), pca_grid=(0, 2), latent_grid=(2,),
-                                  inducing_per_cluster=(1,), beta_grid=(1.0,), ap_damping=(0.9,),
+                                  inducing_per_cluster=(1,), beta_grid=(1.0,), prior="covariance", ap_damping=(0.9,),
                                   birch_threshold=(0.1, 1.5), meanshift_quantile=(0.2,), n_restarts=1, max_iter=40,
                                   unlabelled_cv_folds=3)  # fmt: skip
     Y, y = load("iris")

@@ -32,15 +32,16 @@ def central_differences(fun, theta, *args, eps=1e-6):
     ])  # fmt: skip
 
 
-@pytest.mark.parametrize(("beta", "alpha"), [(0.0, 0.0), (2.5, 0.0), (0.0, 0.7)])
-def test_gradient_matches_finite_differences(beta, alpha):
+@pytest.mark.parametrize(("beta", "alpha", "correlation"), [(0.0, 0.0, False), (2.5, 0.0, False), (0.0, 0.7, False),
+                                                           (2.5, 0.0, True)])  # fmt: skip
+def test_gradient_matches_finite_differences(beta, alpha, correlation):
     rng = np.random.default_rng(0)
     n, m, q, d = 12, 4, 2, 3
     Y = rng.normal(size=(n, d))
     theta = Layout.pack(rng.normal(size=(n, q)), rng.normal(size=(m, q)), 0.3, np.array([0.1, -0.2]), -1.0)
     layout = Layout(n, m, q)
-    _, grad = negative_objective(theta, Y, layout, beta, alpha, 1e-6)
-    numeric = central_differences(negative_objective, theta, Y, layout, beta, alpha, 1e-6)
+    _, grad = negative_objective(theta, Y, layout, beta, alpha, 1e-6, correlation)
+    numeric = central_differences(negative_objective, theta, Y, layout, beta, alpha, 1e-6, correlation)
     assert np.linalg.norm(numeric - np.asarray(grad)) / np.linalg.norm(numeric) < 1e-5
 
 
@@ -183,6 +184,10 @@ def test_clustering_prior_is_eq_38():
     expected = -0.5 * beta * brute + 0.5 * np.log(beta) - 0.5 * np.log(2 * np.pi)  # log N(sqrt(D) | 0, 1/beta)
     assert objective_terms(theta, Y, layout, beta)[1] == pytest.approx(expected, rel=1e-12)
     assert objective_terms(theta, Y, layout, 0.0)[1] == 0.0
+    on_correlations = -0.5 * beta * brute / 1.5 + 0.5 * np.log(beta) - 0.5 * np.log(2 * np.pi)  # k / s², s² = 1.5
+    assert objective_terms(theta, Y, layout, beta, correlation=True)[1] == pytest.approx(on_correlations, rel=1e-12)
+    louder = Layout.pack(*layout.unpack(theta)[:2], np.log(15.0), np.log([0.7, 1.2]), -1.0, -0.5, np.array([0.1, 0.2]))
+    assert objective_terms(louder, Y, layout, beta, correlation=True)[1] == pytest.approx(on_correlations, rel=1e-12)
 
 
 def test_latent_prior_is_an_isotropic_gaussian_density():
@@ -277,6 +282,31 @@ def test_a_random_start_starts_from_normal_draws_instead_of_pca(monkeypatch):
     assert abs(random.std() - 1.0) < 0.2 and abs(np.corrcoef(random[:, 0], pca[:, 0])[0, 1]) < 0.4
     assert np.isfinite(fits["random"].objective_) and fits["random"].objective_ < fits["pca"].objective_
     assert adjusted_mutual_info_score(y, fits["pca"].labels_) > 0.9
+
+
+def test_a_kmeans_start_puts_each_inducing_point_at_the_mean_of_its_cell(monkeypatch):
+    """init_inducing="kmeans": Z starts at k-means centres of the latent start, which are Lloyd's fixed point (each
+    centre the mean of the start's points nearest to it); the random start's Z is a jittered subset of those points."""
+    import holigrasp.gplvm.cgplvm as module
+
+    starts, original = [], module.minimize
+    monkeypatch.setattr(
+        module, "minimize", lambda fun, x0, **kw: (starts.append(x0.copy()), original(fun, x0, **kw))[1]
+    )
+    Y, y = blobs()
+    fits = {
+        z: CGPLVM(3, n_inducing=3, n_restarts=1, init_inducing=z, random_state=0).fit(Y) for z in ("random", "kmeans")
+    }
+    for start, kind in zip(starts, ("random", "kmeans"), strict=True):
+        X, Z = start[: 75 * 2].reshape(75, 2), start[75 * 2 : 75 * 2 + 3 * 2].reshape(3, 2)
+        cell = ((X[:, None] - Z[None]) ** 2).sum(2).argmin(1)
+        means = np.array([X[cell == j].mean(0) for j in range(3)])
+        nearest_point = np.sqrt(((Z[:, None] - X[None]) ** 2).sum(2)).min(1)
+        if kind == "kmeans":
+            np.testing.assert_allclose(Z, means, atol=1e-8)
+        else:
+            assert nearest_point.max() < 1e-2 and not np.allclose(Z, means, atol=1e-2)
+    assert adjusted_mutual_info_score(y, fits["kmeans"].labels_) > 0.9
 
 
 def test_the_prior_decorrelates_the_inducing_points():

@@ -23,6 +23,11 @@ apart) and a linear term grows with the points' distance from the origin, not fr
 
     log p(Z) = −β D(Z) / 2 + ½ log β − ½ log 2π          (β > 0; no prior when β = 0).
 
+Eq. 38 sums the covariances k(z_i, z_j), so the prior's weight grows with the kernel variance s²,
+which follows the data's units: one β penalises raw and standardised data differently. The thesis
+argues from correlations ("zero correlation implies independence"), so ``correlation=True`` sums
+k(z_i, z_j) / s² instead (unit-free, ≤ M(M − 1); its derivative with respect to s² is zero).
+
 The latent prior p(X) of eq. 35–36: the thesis's GP-LVM follows [138]'s uninformative prior (none);
 a Gaussian ``x_n ~ N(0, α⁻¹ I)`` (precision α) is the usual informative choice:
 
@@ -118,7 +123,7 @@ def _rbf_matrix(A, B, s2, inv_ell2):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")  # a division by zero gives ∞ or NaN, not an exception
-def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter):  # pragma: no cover - compiled
+def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter, correlation):  # pragma: no cover - compiled
     """(F, log p(Z), log p(X), ∂(F + log p(Z) + log p(X)) / ∂theta) at ``theta`` (:class:`Layout`; module docstring).
 
     Raises numpy's LinAlgError when K or S is not positive definite."""
@@ -166,19 +171,22 @@ def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter):  # prag
     d_noise = (-0.5 * n * d / noise - np.sum(G_S * P) / noise**2 + 0.5 * yy / noise**2 - cSc / noise**3
                + 0.5 * d * psi0 / noise**2 - 0.5 * d * tr_KiP / noise**2)  # fmt: skip
 
-    log_pz, G_rbf_mm = 0.0, G_K.copy()  # the prior reaches the RBF part of K_MM only
+    log_pz, G_rbf_mm, g_var = 0.0, G_K.copy(), -0.5 * d * n * s2 / noise  # the prior reaches the RBF part of K_MM only
     if beta > 0:
-        log_pz = -0.5 * beta * (np.sum(rbf_mm) - np.trace(rbf_mm)) + 0.5 * np.log(beta / (2.0 * np.pi))
-        G_rbf_mm -= 0.5 * beta
+        weight = beta / s2 if correlation else beta  # per covariance entry
+        log_pz = -0.5 * weight * (np.sum(rbf_mm) - np.trace(rbf_mm)) + 0.5 * np.log(beta / (2.0 * np.pi))
+        G_rbf_mm -= 0.5 * weight
         for j in range(m):
-            G_rbf_mm[j, j] += 0.5 * beta
+            G_rbf_mm[j, j] += 0.5 * weight
+        if correlation:  # the loop below adds the prior's s² derivative through G_rbf_mm; a correlation has none
+            g_var += 0.5 * weight * (np.sum(rbf_mm) - np.trace(rbf_mm))
     log_px = 0.0
     if alpha > 0:
         log_px = -0.5 * alpha * np.sum(X * X) + 0.5 * n * q * np.log(alpha / (2.0 * np.pi))
 
     grad = np.zeros(theta.size)
     gX, gZ = np.zeros((n, q)), np.zeros((m, q))
-    g_var, g_ell = -0.5 * d * n * s2 / noise, np.zeros(q)
+    g_ell = np.zeros(q)
     for j in range(m):
         for i in range(n):
             v = G_mn[j, i] * rbf_mn[j, i]
@@ -215,25 +223,26 @@ def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter):  # prag
     return bound, log_pz, log_px, grad
 
 
-def _evaluate(theta, Y, layout: Layout, beta: float, latent_precision: float, jitter: float):
+def _evaluate(theta, Y, layout: Layout, beta: float, latent_precision: float, jitter: float, correlation: bool):
     return _terms(np.ascontiguousarray(theta, dtype=np.float64), np.ascontiguousarray(Y, dtype=np.float64),
                   layout.n, layout.m, layout.q, layout.lengthscales, layout.bias, layout.linear, float(beta),
-                  float(latent_precision), float(jitter))  # fmt: skip
+                  float(latent_precision), float(jitter), bool(correlation))  # fmt: skip
 
 
 def objective_terms(theta, Y, layout: Layout, beta: float = 0.0, latent_precision: float = 0.0,
-                    jitter: float = JITTER) -> tuple[float, float, float]:  # fmt: skip
-    """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at ``theta`` (:class:`Layout`) for centred data Y (N × D)."""
-    bound, log_pz, log_px, _ = _evaluate(theta, Y, layout, beta, latent_precision, jitter)
+                    jitter: float = JITTER, correlation: bool = False) -> tuple[float, float, float]:  # fmt: skip
+    """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at ``theta`` (:class:`Layout`) for centred data Y (N × D);
+    ``correlation``: the prior on K_MM's correlations (module docstring)."""
+    bound, log_pz, log_px, _ = _evaluate(theta, Y, layout, beta, latent_precision, jitter, correlation)
     return float(bound), float(log_pz), float(log_px)
 
 
 def negative_objective(theta, Y, layout: Layout, beta: float = 0.0, latent_precision: float = 0.0,
-                       jitter: float = JITTER) -> tuple[float, np.ndarray]:  # fmt: skip
+                       jitter: float = JITTER, correlation: bool = False) -> tuple[float, np.ndarray]:  # fmt: skip
     """(−(F + log p(Z) + log p(X)), its gradient) for scipy's L-BFGS-B; a point where K_MM or Σ⁻¹ is not positive
     definite, or the value is not finite, reads as :data:`FAILED` with a zero gradient, so the line search backs off."""
     try:
-        bound, log_pz, log_px, grad = _evaluate(theta, Y, layout, beta, latent_precision, jitter)
+        bound, log_pz, log_px, grad = _evaluate(theta, Y, layout, beta, latent_precision, jitter, correlation)
     except np.linalg.LinAlgError:
         return FAILED, np.zeros(len(theta))
     value = -(bound + log_pz + log_px)

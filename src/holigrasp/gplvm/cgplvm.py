@@ -10,7 +10,8 @@ Choices where the thesis is silent or ambiguous:
 * Y is centred (the GP has a zero mean); scaling is left to the caller (a pipeline).
 * Initialisation: X from PCA of Y scaled to unit variance per latent dimension (as GPy does;
   ``init="random"``: standard normal draws instead);
-  Z a random subset of those points; s² the mean variance of Y, ℓ = ``init_lengthscale`` (1),
+  Z a random subset of those points (``init_inducing="kmeans"``: their k-means centres); s² the mean
+  variance of Y, ℓ = ``init_lengthscale`` (1),
   σ² = ``init_noise`` × s² (0.1; GPy starts σ² at 1, which on standardised data is 1 × s²). The fit
   is repeated from ``n_restarts`` draws of Z (and small jitter on X) and the restart with the
   highest objective (bound + log priors) kept — the thesis notes the sensitivity to
@@ -58,6 +59,7 @@ from scipy.linalg import cho_solve
 from scipy.optimize import minimize
 from scipy.spatial.distance import squareform
 from sklearn.base import BaseEstimator, ClusterMixin, TransformerMixin, _fit_context
+from sklearn.cluster import KMeans
 from sklearn.decomposition import PCA
 from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
@@ -129,6 +131,10 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         M; at least ``n_clusters``.
     beta : float, default=1.0
         Precision of the clustering prior (0: plain sparse GP-LVM).
+    prior : {'covariance', 'correlation'}, default='covariance'
+        What eq. 38's D(Z) sums over K_MM's off-diagonal: the covariances (the thesis's formula) or the
+        correlations k / s², which do not scale with the data (:mod:`holigrasp.gplvm.bound`). The
+        ``uci_clustering`` stage uses the correlations, with β up to 100 (params.yaml; README gives the figures).
     latent_precision : float, default=0.0
         α of the latent prior x_n ~ N(0, α⁻¹ I) (eq. 36's p(X); 0: none, the uninformative prior).
     n_restarts : int, default=3
@@ -140,6 +146,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         How clusters of inducing points are merged ('single' is the thesis's literal rule).
     init : {'pca', 'random'}, default='pca'
         The latent points' start: PCA of Y scaled to unit variance, or standard normal draws.
+    init_inducing : {'random', 'kmeans'}, default='random'
+        The inducing inputs' start: a random subset of the latent start's points, or its k-means centres (M of them).
     init_lengthscale : float, default=1.0
         The kernel's starting lengthscale ℓ in every latent dimension (the latent start has unit variance).
     init_noise : float, default=0.1
@@ -173,6 +181,8 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "jitter": [Interval(Real, 0, None, closed="left")],
         "linkage": [StrOptions({"complete", "average", "single"})],
         "init": [StrOptions({"pca", "random"})],
+        "init_inducing": [StrOptions({"random", "kmeans"})],
+        "prior": [StrOptions({"covariance", "correlation"})],
         "init_lengthscale": [Interval(Real, 0, None, closed="neither")],
         "init_noise": [Interval(Real, 0, None, closed="neither")],
         "kernel": [StrOptions(set(KERNELS))],
@@ -180,19 +190,21 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         "random_state": ["random_state"],
     }
 
-    def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, latent_precision=0.0, n_restarts=3,
-                 max_iter=300, jitter=1e-6, linkage="complete", init="pca", init_lengthscale=1.0, init_noise=0.1,
+    def __init__(self, n_clusters=3, *, n_components=2, n_inducing=10, beta=1.0, prior="covariance", latent_precision=0.0, n_restarts=3,
+                 max_iter=300, jitter=1e-6, linkage="complete", init="pca", init_inducing="random", init_lengthscale=1.0, init_noise=0.1,
                  kernel="rbf", ard=True, random_state=None):  # fmt: skip
         self.n_clusters = n_clusters
         self.n_components = n_components
         self.n_inducing = n_inducing
         self.beta = beta
+        self.prior = prior
         self.latent_precision = latent_precision
         self.n_restarts = n_restarts
         self.max_iter = max_iter
         self.jitter = jitter
         self.linkage = linkage
         self.init = init
+        self.init_inducing = init_inducing
         self.init_lengthscale = init_lengthscale
         self.init_noise = init_noise
         self.kernel = kernel
@@ -222,13 +234,16 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
         variance = float(max(Yc.var(0).mean(), 1e-12))
         bias, linear = kernel_terms(self.kernel)
         layout = Layout(n, m, q, bias, linear, self.ard)
-        args = (Yc, layout, self.beta, self.latent_precision, self.jitter)
+        args = (Yc, layout, self.beta, self.latent_precision, self.jitter, self.prior == "correlation")
         extra_start = {"log_bias": np.log(0.1 * variance) if bias else None,
                        "log_linear": np.full(q, np.log(0.1 * variance)) if linear else None}  # fmt: skip
         best = None
         for restart in range(self.n_restarts):
             X_init = X0 + (0.0 if restart == 0 else 0.05) * rng.standard_normal(X0.shape)
-            Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
+            if self.init_inducing == "kmeans":
+                Z_init = KMeans(m, n_init=10, random_state=rng.randint(2**31)).fit(X_init).cluster_centers_
+            else:
+                Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
             theta0 = Layout.pack(X_init, Z_init, np.log(variance), np.full(layout.lengthscales, np.log(self.init_lengthscale)),
                                  np.log(self.init_noise * variance), **extra_start)  # fmt: skip
             result = minimize(negative_objective, theta0, args=args, jac=True, method="L-BFGS-B",

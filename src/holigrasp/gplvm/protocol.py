@@ -87,6 +87,7 @@ class ClusteringSettings:
     latent_grid: tuple[int, ...]
     inducing_per_cluster: tuple[int, ...]
     beta_grid: tuple[float, ...]
+    prior: str  # CGPLVM's ``prior``: eq. 38 on K_MM's covariances or correlations
     ap_damping: tuple[float, ...]
     birch_threshold: tuple[float, ...]
     meanshift_quantile: tuple[float, ...]
@@ -150,7 +151,8 @@ def build(method: str, setting: dict, k: int, settings: ClusteringSettings, seed
     """A pipeline (preprocessing, PPCA, clusterer) or (standardise, GP-LVM) for one setting."""
     if method in ("gplvm", "cgplvm"):
         model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"], beta=setting["beta"],
-                       n_restarts=settings.n_restarts, max_iter=settings.max_iter, random_state=seed)  # fmt: skip
+                       prior=settings.prior, n_restarts=settings.n_restarts, max_iter=settings.max_iter,
+                       random_state=seed)  # fmt: skip
         return Pipeline([*([("scale", StandardScaler())] if setting["standardise"] else []), ("model", model)])
     steps = [("scale", StandardScaler())] if setting["standardise"] else []
     if setting["pca"]:

@@ -62,16 +62,20 @@ def gap_text(results: pd.DataFrame) -> str:
         "Where CGPLVM (labelled 30/70, d = 2) misses the thesis minus 0.02 or the plain GP-LVM: "
         + "; ".join(misses)
         + '. Why is measured one hypothesis at a time on the Iris and Wine splits in BENCHMARKS.md ("The GP-LVM gap", '
-        "`benchmarks/bench_gplvm_gap.py`). One inducing point per cluster (no merging) and cross-validated "
-        "standardisation helped and are used; ruled out, each by its row there: the prior strength β (0.1–100), "
-        "2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, 1 or 5 "
-        "restarts, latent dimension 3, the latent prior p(X) = N(0, α⁻¹ I) (α = 1, 10), the kernel's start "
+        "`benchmarks/bench_gplvm_gap.py`). Three changes helped and are used: one inducing point per cluster (no "
+        "merging), cross-validated standardisation, and eq. 38's prior on K_MM's correlations (k / s²) instead of "
+        "its covariances, with β up to 100 (the covariance prior scales with the data's units, so one β meant "
+        "different strengths on raw and standardised data). Ruled out, each by its row there: the prior strength "
+        "β (0.1–100), 2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, "
+        "1 or 5 restarts, latent dimension 3, the latent prior p(X) = N(0, α⁻¹ I) (α = 1, 10), the kernel's start "
         "(σ² from 0.01 s² to s², ℓ from 0.3 to 3), a bias or an ARD linear term added to the RBF kernel (the "
         "linear term collapses one inducing point per cluster to one or two clusters), the isotropic RBF with "
-        "one lengthscale (GPy's default), and reading clusters out "
-        "by k-means or a full-covariance GMM on "
-        "the latent points instead of through the inducing points (the GMM gains about 0.03 and is not the "
-        "thesis's readout)."
+        "one lengthscale (GPy's default), the inducing points started at k-means centres instead of a random "
+        "subset, L-BFGS run to 3000 iterations instead of 300 (the same AMI to three digits: the fits had "
+        "converged), labelling the test points by their nearest training point instead of through their latent "
+        "positions (the training part's clustering limits the AMI, not the projection of new points), and "
+        "reading clusters out by k-means or a full-covariance GMM on the latent points instead of through the "
+        "inducing points (the GMM gains about 0.03 and is not the thesis's readout)."
     )
 
 
@@ -133,7 +137,8 @@ def add_clustering_section(report: Report, results_path: Path, latent_path: Path
         f"Thesis §3.l: {split_counts(results)}. CGPLVM is a sparse "
         "GP-LVM (Titsias' bound, ARD RBF kernel, MAP over latent points, inducing inputs and hyper-parameters, "
         "L-BFGS from PCA with restarts) with the diagonal inducing-point prior of eq. 38 sharing the kernel's "
-        "hyper-parameters; GP-LVM is the same model with β = 0. Points go to the inducing point they correlate with "
+        "hyper-parameters, on K_MM's correlations k / s² by default (`uci_clustering.prior` in params.yaml; eq. 38's "
+        "covariances scale with the data's units); GP-LVM is the same model with β = 0. Points go to the inducing point they correlate with "
         "most, inducing points are merged agglomeratively down to the true number of clusters, and test points get "
         "latent positions by maximising the trained model's predictive likelihood, each point on its own (a "
         "modified Newton method, so a point's position does not depend on the batch it came in). Baselines are "

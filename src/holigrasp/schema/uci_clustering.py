@@ -26,6 +26,7 @@ class ClusteringParams(Section):
     latent_grid: list[Annotated[int, Field(ge=2, le=20)]] = Field(min_length=1)
     inducing_per_cluster: list[Annotated[int, Field(ge=1, le=20)]] = Field(min_length=1)
     beta_grid: list[Annotated[float, Field(gt=0.0)]] = Field(min_length=1)
+    prior: Literal["covariance", "correlation"]  # what eq. 38 sums over K_MM's off-diagonal (CGPLVM's ``prior``)
     ap_damping: list[Annotated[float, Field(ge=0.5, lt=1.0)]] = Field(min_length=1)
     birch_threshold: list[Annotated[float, Field(gt=0.0)]] = Field(min_length=1)
     meanshift_quantile: list[Annotated[float, Field(gt=0.0, le=1.0)]] = Field(min_length=1)
