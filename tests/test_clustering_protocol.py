@@ -16,6 +16,7 @@ from holigrasp.gplvm.protocol import (
     ClusteringSettings,
     NearestCentroidWard,
     QuantileMeanShift,
+    build,
     chi,
     evaluate_split,
     grid,
@@ -42,6 +43,16 @@ def test_grids_follow_the_latent_setting():
     assert len(grid("gplvm", "d2", 3, 4, full, "unlabelled_70_30")) == 2  # inducing 2 or 4 per cluster
     assert {s["beta"] for s in grid("gplvm", "d_ge2", 3, 4, full)} == {0.0}
     assert {s["latent"] for s in grid("cgplvm", "d_ge2", 3, 2, full)} == {2}  # q never exceeds D
+
+
+@pytest.mark.parametrize("prior", ["covariance", "correlation"])
+def test_the_gplvm_pipelines_take_the_settings_prior_and_scaling(prior):
+    settings = ClusteringSettings(**{**TINY.__dict__, "prior": prior})
+    setting = {"latent": 2, "inducing": 3, "beta": 10.0, "standardise": True}
+    pipeline = build("cgplvm", setting, 3, settings, seed=0)
+    assert pipeline[-1].prior == prior and pipeline[-1].beta == 10.0 and pipeline[-1].n_inducing == 3
+    assert [name for name, _ in pipeline.steps] == ["scale", "model"]
+    assert [name for name, _ in build("gplvm", {**setting, "standardise": False}, 3, settings, 0).steps] == ["model"]
 
 
 def test_ward_predicts_the_nearest_centroid():

@@ -309,6 +309,20 @@ def test_a_kmeans_start_puts_each_inducing_point_at_the_mean_of_its_cell(monkeyp
     assert adjusted_mutual_info_score(y, fits["kmeans"].labels_) > 0.9
 
 
+def test_a_fit_on_correlations_reports_the_correlation_prior_at_its_optimum():
+    """prior="correlation": the fitted log p(Z) is eq. 38 on K_MM / s² at the fitted Z and ℓ (a brute-force sum),
+    not the covariance prior's (which differs by the factor s², far from 1 on these blobs)."""
+    Y, _ = blobs()
+    beta = 3.0
+    model = CGPLVM(3, n_inducing=5, beta=beta, prior="correlation", n_restarts=1, random_state=0).fit(Y)
+    Z, ell = model.inducing_, model.lengthscales_
+    pairs = sum(np.exp(-0.5 * (((Z[i] - Z[j]) / ell) ** 2).sum()) for i in range(5) for j in range(5) if i != j)
+    expected = -0.5 * beta * pairs + 0.5 * np.log(beta / (2 * np.pi))
+    assert model.log_prior_ == pytest.approx(expected, rel=1e-9)
+    assert abs(model.variance_ - 1.0) > 0.5
+    assert model.log_prior_ != pytest.approx(-0.5 * beta * model.variance_ * pairs + 0.5 * np.log(beta / (2 * np.pi)))
+
+
 def test_the_prior_decorrelates_the_inducing_points():
     Y, _ = blobs(per=20)
     share = {}

@@ -13,7 +13,8 @@ Choices where the thesis is silent or ambiguous:
   Z a random subset of those points (``init_inducing="kmeans"``: their k-means centres); s² the mean
   variance of Y, ℓ = ``init_lengthscale`` (1),
   σ² = ``init_noise`` × s² (0.1; GPy starts σ² at 1, which on standardised data is 1 × s²). The fit
-  is repeated from ``n_restarts`` draws of Z (and small jitter on X) and the restart with the
+  is repeated from ``n_restarts`` draws of Z (and small jitter on X; with the k-means start, k-means on each
+  restart's jittered X from its own seed) and the restart with the
   highest objective (bound + log priors) kept — the thesis notes the sensitivity to
   initialisation. L-BFGS-B (scipy) on the analytic gradient (:mod:`holigrasp.gplvm.bound`, compiled
   with numba); a parameter set whose Cholesky fails scores a very bad value so the line search backs off.

@@ -25,8 +25,10 @@ scikit-learn's arithmetic-mean one is kept beside it (``ami_arithmetic``). Laten
 baselines' PPCA dimension cross-validated in ``pca_grid``, 0 = none; q in ``latent_grid``).
 Preprocessing (Table 0.5) is cross-validated (none or standardisation) for the baselines and, in
 the labelled experiment, for the GP-LVMs too: standardising lifts Wine and hurts Iris
-(BENCHMARKS.md, the GP-LVM gap). Without labels the GP-LVMs always standardise, because CGPLVM's
-AIC (the log prior of eq. 38 at the kernel's own variance) is not comparable across data scales.
+(BENCHMARKS.md, the GP-LVM gap). Without labels the GP-LVMs always standardise: with eq. 38 on
+covariances CGPLVM's AIC (the log prior at the kernel's own variance) is not comparable across data
+scales; the correlation prior is unit-free, but the rule stays (one preprocessing for both priors, and
+the AIC picks β = 1 on every split either way).
 Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
 Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
 training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile; it runs as
