@@ -77,6 +77,10 @@ def test_missing_key_is_named(raw):
             lambda r: r["uci_clustering"].update(dataset_splits={"glass": 5}),
             "uci_clustering.dataset_splits: key 'glass': Input should be 'iris', 'wine', 'vowel' or 'balance'",
         ),
+        (
+            lambda r: r["uci_clustering"].update(prior="corelation"),
+            "uci_clustering.prior = 'corelation': Input should be 'covariance' or 'correlation'",
+        ),
     ],
 )
 def test_cross_field_checks(raw, edit, expected):
