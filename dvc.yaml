@@ -175,6 +175,7 @@ stages:
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -352,6 +353,7 @@ stages:
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -419,6 +421,7 @@ stages:
       - src/holigrasp/io/tables.py
       - src/holigrasp/io/distortion.py
       - src/holigrasp/io/recordings.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -507,6 +510,7 @@ stages:
       - src/holigrasp/io/recordings.py
       - src/holigrasp/evaluation/__init__.py
       - src/holigrasp/evaluation/ami.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -630,6 +634,7 @@ stages:
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -786,6 +791,7 @@ stages:
       - src/holigrasp/io/atomic.py
       - src/holigrasp/io/tables.py
       - src/holigrasp/evaluation/ami.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/parallel.py
       - src/holigrasp/schema/__init__.py
       - src/holigrasp/schema/base.py
@@ -867,6 +873,7 @@ stages:
       - src/holigrasp/io/tables.py
       - src/holigrasp/io/distortion.py
       - src/holigrasp/io/recordings.py
+      - src/holigrasp/lbfgsb.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py

@@ -267,13 +267,13 @@ def test_cgplvm_recovers_separated_clusters_and_assigns_new_points(kernel):
 
 def test_a_random_start_starts_from_normal_draws_instead_of_pca(monkeypatch):
     """init="random": the optimiser starts from standard normal latent points, not PCA's (read back from
-    scipy's first argument). Whether such a start finds the clusters is measured, not assumed
+    the optimiser's first argument). Whether such a start finds the clusters is measured, not assumed
     (benchmarks/bench_gplvm_gap.py); on these blobs it does not, where the PCA start does."""
     import holigrasp.gplvm.cgplvm as module
 
-    starts, original = [], module.minimize
+    starts, original = [], module.minimize_lbfgsb
     monkeypatch.setattr(
-        module, "minimize", lambda fun, x0, **kw: (starts.append(x0.copy()), original(fun, x0, **kw))[1]
+        module, "minimize_lbfgsb", lambda fun, x0, *a, **kw: (starts.append(x0.copy()), original(fun, x0, *a, **kw))[1]
     )
     Y, y = blobs()
     fits = {init: CGPLVM(3, n_inducing=6, n_restarts=1, init=init, random_state=0).fit(Y) for init in ("pca", "random")}
@@ -289,9 +289,9 @@ def test_a_kmeans_start_puts_each_inducing_point_at_the_mean_of_its_cell(monkeyp
     centre the mean of the start's points nearest to it); the random start's Z is a jittered subset of those points."""
     import holigrasp.gplvm.cgplvm as module
 
-    starts, original = [], module.minimize
+    starts, original = [], module.minimize_lbfgsb
     monkeypatch.setattr(
-        module, "minimize", lambda fun, x0, **kw: (starts.append(x0.copy()), original(fun, x0, **kw))[1]
+        module, "minimize_lbfgsb", lambda fun, x0, *a, **kw: (starts.append(x0.copy()), original(fun, x0, *a, **kw))[1]
     )
     Y, y = blobs()
     fits = {

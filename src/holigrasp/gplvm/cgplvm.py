@@ -16,7 +16,7 @@ Choices where the thesis is silent or ambiguous:
   is repeated from ``n_restarts`` draws of Z (and small jitter on X; with the k-means start, k-means on each
   restart's jittered X from its own seed) and the restart with the
   highest objective (bound + log priors) kept — the thesis notes the sensitivity to
-  initialisation. L-BFGS-B (scipy) on the analytic gradient (:mod:`holigrasp.gplvm.bound`, compiled
+  initialisation. L-BFGS-B (scipy's, :mod:`holigrasp.lbfgsb`) on the analytic gradient (:mod:`holigrasp.gplvm.bound`, compiled
   with numba); a parameter set whose Cholesky fails scores a very bad value so the line search backs off.
 * The kernel: the ARD RBF by default; ``kernel`` adds a bias and / or an ARD linear term (the
   thesis names no kernel; Lawrence's FGPLVM builds its default from RBF, bias and white noise).
@@ -57,7 +57,6 @@ from numbers import Integral, Real
 import numpy as np
 from scipy.cluster import hierarchy
 from scipy.linalg import cho_solve
-from scipy.optimize import minimize
 from scipy.spatial.distance import squareform
 from sklearn.base import BaseEstimator, ClusterMixin, TransformerMixin, _fit_context
 from sklearn.cluster import KMeans
@@ -68,6 +67,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from holigrasp.gplvm.bound import Layout, kernel, negative_objective, objective_terms, rbf
 from holigrasp.gplvm.predictive import newton_latent
+from holigrasp.lbfgsb import minimize_lbfgsb
 
 VANISHED = 1e-6  # an RBF part whose s² is below this share of the data's variance has left the model (fit warns)
 KERNELS = ("rbf", "rbf+bias", "rbf+linear", "rbf+linear+bias")  # the ``kernel`` parameter's choices
@@ -247,8 +247,7 @@ class CGPLVM(ClusterMixin, TransformerMixin, BaseEstimator):
                 Z_init = X_init[rng.choice(n, size=m, replace=False)] + 1e-3 * rng.standard_normal((m, q))
             theta0 = Layout.pack(X_init, Z_init, np.log(variance), np.full(layout.lengthscales, np.log(self.init_lengthscale)),
                                  np.log(self.init_noise * variance), **extra_start)  # fmt: skip
-            result = minimize(negative_objective, theta0, args=args, jac=True, method="L-BFGS-B",
-                              options={"maxiter": self.max_iter})  # fmt: skip
+            result = minimize_lbfgsb(negative_objective, theta0, args, maxiter=self.max_iter)
             if best is None or result.fun < best.fun:
                 best = result
         X, Z, log_var, log_ell, log_noise, log_bias, log_linear = layout.unpack(best.x)

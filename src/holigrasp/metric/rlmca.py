@@ -40,7 +40,6 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from scipy.optimize import minimize
 from sklearn.base import BaseEstimator, ClassNamePrefixFeaturesOutMixin, TransformerMixin, _fit_context
 from sklearn.decomposition import PCA
 from sklearn.exceptions import ConvergenceWarning
@@ -50,6 +49,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from holigrasp.lbfgsb import minimize_lbfgsb
 from holigrasp.metric.kernels import margin_loss_grad
 
 
@@ -423,8 +423,7 @@ class RLMCA(LinearTransformMixin, BaseEstimator):
         L0 = self._initial(X, d, rng)
         smooth = (X, targets, y_idx, weights, float(self.c), 0.0, d, self.loss)
         if self.lam == 0:
-            result = minimize(rlmca_loss_grad, L0.ravel(), args=smooth, jac=True, method="L-BFGS-B",
-                              options={"maxiter": self.max_iter, "gtol": self.tol})  # fmt: skip
+            result = minimize_lbfgsb(rlmca_loss_grad, L0.ravel(), smooth, maxiter=self.max_iter, gtol=self.tol)
             L, self.n_iter_, self.converged_, message = result.x, int(result.nit), bool(result.success), result.message
             loss = result.fun
         else:
