@@ -12,7 +12,12 @@ Each pair is timed 15 times in turn (shared among the rounds of run.py, a warm-u
 * the kNN vote against ``KNeighborsClassifier(3)``, fit and predict, on an affordance-sized fold
   (185 training and 79 test rows of the 3-dim RLMCA projection, the size the protocol queries most);
 * Mean Shift (every seed at once) against scikit-learn's ``MeanShift(bin_seeding=True)`` on the
-  labelled 30 % of Wine, standardised, bandwidth at the 0.2 quantile.
+  labelled 30 % of Wine, standardised, bandwidth at the 0.2 quantile;
+* a CGPLVM fit (β = 1, the prior on correlations, one inducing point per class, as ``uci_clustering``
+  fits them) on the labelled 30 % of Vowel, standardised, with its L-BFGS-B driven by
+  :mod:`holigrasp.lbfgsb` against the same fit through ``scipy.optimize.minimize``;
+* eq. 61's AMI (:mod:`holigrasp.evaluation.ami`) against scikit-learn's
+  ``adjusted_mutual_info_score(average_method="max")`` on that fit's 158 labels.
 """
 
 from __future__ import annotations
@@ -22,18 +27,25 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import minimize
 from sklearn.cluster import MeanShift, estimate_bandwidth
 from sklearn.datasets import load_wine
+from sklearn.metrics import adjusted_mutual_info_score
 from sklearn.model_selection import train_test_split
 from sklearn.neighbors import KNeighborsClassifier
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import LinearSVC
 
+from holigrasp.datasets.uci import load
+from holigrasp.evaluation.ami import ami
 from holigrasp.evaluation.knn import KNearestClassifier
 from holigrasp.evaluation.linear_svm import SquaredHingeSVC, squared_hinge_objective
 from holigrasp.evaluation.mean_shift import mean_shift
 from holigrasp.features.stack import read_feature_groups
+from holigrasp.gplvm import cgplvm
+from holigrasp.gplvm.cgplvm import CGPLVM
 from holigrasp.grasping.tasks import task_problem
+from holigrasp.lbfgsb import minimize_lbfgsb
 from holigrasp.metric.kernels import margin_loss_grad
 from holigrasp.metric.rlmca import (
     RLMCA,
@@ -70,6 +82,20 @@ def _reference(Z, targets, y, weights, c):
 def _svm_objective(model, X, y, C=1.0):
     X1, signs = np.hstack([X, np.ones((len(X), 1))]), np.where(y == model.classes_[1], 1.0, -1.0)
     return squared_hinge_objective(np.r_[model.coef_[0], model.intercept_], X1, signs, C)[0]
+
+
+def _scipy_lbfgsb(fun, x0, args=(), maxiter=15000, **options):
+    """scipy.optimize.minimize in the signature of holigrasp.lbfgsb.minimize_lbfgsb: the peer of its driver."""
+    return minimize(fun, x0, args=args, jac=True, method="L-BFGS-B", options={"maxiter": maxiter, **options})
+
+
+def _cgplvm_fit(Y, k: int, optimiser) -> CGPLVM:
+    """CGPLVM's fit on Y with ``optimiser`` in place of its L-BFGS-B driver."""
+    cgplvm.minimize_lbfgsb = optimiser
+    try:
+        return CGPLVM(k, n_inducing=k, beta=1.0, prior="correlation", random_state=0).fit(Y)
+    finally:
+        cgplvm.minimize_lbfgsb = minimize_lbfgsb
 
 
 def run() -> dict:
@@ -129,6 +155,25 @@ def run() -> dict:
     agree = f"{len(centres)} centres, labels {'equal' if np.array_equal(labels, peer.labels_) else 'DIFFER'}"
     rows.append(["Mean Shift, Wine 30 %", spread(times["ours"], 1e3), "MeanShift(bin_seeding=True)",
                  spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), agree])  # fmt: skip
+
+    V, v = load("vowel")
+    V, _, truth, _ = train_test_split(V, v, train_size=0.3, stratify=v, random_state=0)
+    V, k = StandardScaler().fit_transform(V), len(np.unique(v))
+    fits = {"ours": lambda: _cgplvm_fit(V, k, minimize_lbfgsb), "peer": lambda: _cgplvm_fit(V, k, _scipy_lbfgsb)}
+    times = interleaved(fits, repeats=15)
+    ours, peer = fits["ours"](), fits["peer"]()
+    agree = f"latent points {'equal bit for bit' if np.array_equal(ours.latent_, peer.latent_) else 'DIFFER'}"
+    rows.append([f"CGPLVM fit, Vowel 30 % ({len(V)} × {V.shape[1]}), holigrasp.lbfgsb", spread(times["ours"], 1e3),
+                 "the same fit through scipy.optimize.minimize", spread(times["peer"], 1e3),
+                 ratio(times["peer"], times["ours"]), agree])  # fmt: skip
+
+    scores = {"ours": lambda: ami(truth, ours.labels_),
+              "peer": lambda: adjusted_mutual_info_score(truth, ours.labels_, average_method="max")}  # fmt: skip
+    times = interleaved(scores, repeats=15)
+    agree = "equal bit for bit" if scores["ours"]() == scores["peer"]() else "DIFFER"
+    rows.append([f"AMI (eq. 61), {len(truth)} labels", spread(times["ours"], 1e3),
+                 'adjusted_mutual_info_score(average_method="max")', spread(times["peer"], 1e3),
+                 ratio(times["peer"], times["ours"]), agree])  # fmt: skip
     return {
         "title": "Protocol building blocks against the libraries they replace",
         "columns": ["ours", "ms, median (min–max) of 15", "peer", "peer ms", "peer / ours, run by run", "same answer"],

@@ -189,7 +189,7 @@ def main() -> None:
         "# Benchmarks",
         "",
         f"Written by `make bench` (`python benchmarks/run.py --out {args.out} --rounds {args.rounds}`). Machine: {platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}. "
+        f"{os.cpu_count()} cores, {timing.cpu()}, Python {platform.python_version()}, {platform.system()}. "
         "Each benchmark runs the peer it is compared with in the same run, on the same data. "
         f"Timed benchmarks ran in {args.rounds} round(s), their timings pooled (benchmarks/timing.py). "
         f"The whole run took {(time.perf_counter() - start) / 60:.0f} min.",

@@ -33,6 +33,7 @@ import math
 import os
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from threadpoolctl import threadpool_info, threadpool_limits
@@ -130,9 +131,27 @@ def ratio(slower: list[float], faster: list[float]) -> str:
     return f"{np.median(r):.3g} ({r.min():.3g}–{r.max():.3g}){verdict}"
 
 
+def cpu(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
+    """The processor a timing ran on: model name, family and model, AVX-512 or AVX2, and the kernels OpenBLAS chose.
+
+    Sessions get machine types that ``platform`` cannot tell apart (two AMD EPYCs, with and without AVX-512) and whose
+    numerical code runs at different speeds, so every table names its machine type."""
+    try:
+        first = cpuinfo.read_text(encoding="utf-8").split("\n\n")[0]
+    except OSError:
+        return "CPU: not known (no /proc/cpuinfo)"
+    fields = dict(line.split(":", 1) for line in first.splitlines() if ":" in line)
+    fields = {key.strip(): value.strip() for key, value in fields.items()}
+    flags = set(fields.get("flags", "").split())
+    vector = "AVX-512" if "avx512f" in flags else "AVX2 without AVX-512" if "avx2" in flags else "no AVX2"
+    kernels = sorted({p["architecture"] for p in threadpool_info() if p["internal_api"] == "openblas"})
+    return (f"CPU: {fields.get('model name', 'unknown')} (family {fields.get('cpu family', '?')}, model "
+            f"{fields.get('model', '?')}), {vector}" + (f", OpenBLAS kernels {', '.join(kernels)}" if kernels else ""))  # fmt: skip
+
+
 def conditions() -> str:
-    """The thread settings and library versions a timing was taken under, for the notes of a table."""
+    """The machine, thread settings and library versions a timing was taken under, for the notes of a table."""
     pools = ", ".join(f"{p['internal_api']} {p['version']}" for p in threadpool_info())
-    return (f"Conditions: one thread per process (threadpoolctl; "
+    return (f"Conditions: {cpu()}; one thread per process (threadpoolctl; "
             f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'unset')}); "
             f"thread pools: {pools or 'none'}")  # fmt: skip

@@ -143,3 +143,16 @@ def test_a_benchmarks_own_timings_pool_over_rounds_as_interleaveds_do():
         second = timing.pooled({"ours": [100.0 + round_]})  # the benchmark's second call: a pool of its own
     assert first == {"ours": [0.0, 1.0, 2.0], "peer": [10.0, 11.0, 12.0]} and second == {"ours": [100.0, 101.0, 102.0]}
     assert timing.calls_made() == 2
+
+
+@pytest.mark.parametrize(
+    ("flags", "vector"),
+    [("fpu sse2 avx2 avx512f", "AVX-512"), ("fpu sse2 avx2", "AVX2 without AVX-512"), ("fpu", "no AVX2")],
+)
+def test_every_table_names_its_machine_type(tmp_path, flags, vector):
+    """The two AMD EPYC machine types differ only in /proc/cpuinfo's flags; the conditions line tells them apart."""
+    info = tmp_path / "cpuinfo"
+    block = f"processor\t: {{}}\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 1\nmodel name\t: AMD EPYC\nflags\t\t: {flags}\n"
+    info.write_text(block.format(0) + "\n" + block.format(1).replace("AMD EPYC", "other"), encoding="utf-8")
+    assert timing.cpu(info).startswith(f"CPU: AMD EPYC (family 25, model 1), {vector}")
+    assert timing.cpu(tmp_path / "absent") == "CPU: not known (no /proc/cpuinfo)"

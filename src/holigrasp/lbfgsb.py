@@ -9,7 +9,8 @@ Vowel split of ``uci_clustering`` (one thread) scipy's loop and wrapper took abo
 evaluation against 75 µs in the compiled GP-LVM bound. :func:`minimize_lbfgsb` calls the same
 ``setulb`` with the same workspace and the same defaults, so every iterate, the final x and the
 iteration count are scipy's exactly (tests/test_lbfgsb.py compares them bit for bit), without the
-wrapper: that Vowel split took 10.5 s instead of 12.5.
+wrapper: that Vowel split took 10.5 s instead of 12.5, and a CGPLVM fit to 30 % of Vowel runs 1.39 times as
+fast as the same fit through ``minimize`` (BENCHMARKS.md, "Protocol building blocks").
 
 It uses scipy's private ``scipy.optimize._lbfgsb.setulb``, whose signature is that of scipy ≥ 1.15 (the C
 translation of the Fortran code); the test against ``scipy.optimize.minimize`` fails if it changes. No

@@ -8,9 +8,9 @@ thesis's experiments ran). Scikit-learn's current default, the arithmetic mean o
 never below it; the clustering results keep that one beside it (``ami_arithmetic``).
 
 Both are scikit-learn's arithmetic operation for operation (its expected MI is its own compiled
-function), so they equal its scores bit for bit (tests/test_ami.py), but without its input validation,
-which took three quarters of a call's 2 ms on 297 labels: ``uci_clustering`` scores about 600
-labellings per split.
+function), so they equal its scores bit for bit (tests/test_ami.py), but without its input validation:
+0.26 ms against scikit-learn's 2.0 on the 158 labels of a CGPLVM fit to 30 % of Vowel (BENCHMARKS.md,
+"Protocol building blocks"), where ``uci_clustering`` scores about 600 labellings per split.
 """
 
 from __future__ import annotations
