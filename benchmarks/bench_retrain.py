@@ -39,9 +39,22 @@ def _affordance_run(params: Path, out: Path) -> None:
     subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, env={**os.environ, "PYTHONHASHSEED": "0"})
 
 
-def _dvc_noop() -> None:
+def _dvc(*args: str, root: Path = ROOT) -> subprocess.CompletedProcess:
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    result = subprocess.run([sys.executable, "-m", "dvc", "repro"], cwd=ROOT, capture_output=True, text=True, env=env)
+    return subprocess.run([sys.executable, "-m", "dvc", *args], cwd=root, capture_output=True, text=True, env=env)
+
+
+def require_up_to_date(root: Path = ROOT) -> None:
+    """Refuse to start unless ``dvc status`` finds nothing to rerun: the timed ``dvc repro`` must be a no-op, and
+    finding out by running it would rerun stages and rewrite outputs and dvc.lock before the benchmark failed."""
+    if _dvc("status", "--quiet", root=root).returncode != 0:
+        status = _dvc("status", root=root)
+        raise SystemExit(f"{root}: the pipeline is not up to date, so dvc repro would not be a no-op (run `make repro` "
+                         f"first); dvc status says:\n{status.stdout}{status.stderr}")  # fmt: skip
+
+
+def _dvc_noop() -> None:
+    result = _dvc("repro")
     if result.returncode != 0 or "Running stage" in result.stdout:
         raise SystemExit(f"dvc repro is not a no-op here (run `make repro` first):\n{result.stdout}{result.stderr}")
 
@@ -52,7 +65,7 @@ def run() -> dict:
     inbox = ROOT / yaml.safe_load((ROOT / "params.yaml").read_text(encoding="utf-8"))["retrain"]["inbox"]
     if inbox.is_dir() and any(p.is_file() for p in inbox.iterdir()):
         raise SystemExit(f"{inbox} holds files: the benchmark's dry run of the flow would take them in")
-    _dvc_noop()  # the flow's dry run must find nothing to rerun
+    require_up_to_date()  # the flow's dry run must find nothing to rerun
     scratch = Path(tempfile.mkdtemp(prefix="holigrasp-bench-retrain-"))
     raw = yaml.safe_load((ROOT / "params.yaml").read_text(encoding="utf-8"))
     raw["affordances"].update(modes=["random"], splits=4, workers=2)

@@ -156,3 +156,21 @@ def test_every_table_names_its_machine_type(tmp_path, flags, vector):
     info.write_text(block.format(0) + "\n" + block.format(1).replace("AMD EPYC", "other"), encoding="utf-8")
     assert timing.cpu(info).startswith(f"CPU: AMD EPYC (family 25, model 1), {vector}")
     assert timing.cpu(tmp_path / "absent") == "CPU: not known (no /proc/cpuinfo)"
+
+
+def test_the_retrain_benchmark_refuses_a_stale_pipeline_without_rerunning_it(tmp_path):
+    """bench_retrain times a no-op dvc repro: on a project whose stage is out of date it stops with dvc status's
+    words before running anything, so the stage's output is still the old one."""
+    import bench_retrain
+
+    from conftest import dvc_command
+
+    dvc_command(tmp_path, "init", "--no-scm", "-q")
+    (tmp_path / "x").write_text("a\n", encoding="utf-8")
+    dvc_command(tmp_path, "stage", "add", "-q", "-n", "copy", "-d", "x", "-o", "y", "cp x y")
+    dvc_command(tmp_path, "repro", "-q")
+    bench_retrain.require_up_to_date(tmp_path)  # in step: nothing to say
+    (tmp_path / "x").write_text("b\n", encoding="utf-8")
+    with pytest.raises(SystemExit, match=r"(?s)not up to date.*make repro.*copy:.*changed deps"):
+        bench_retrain.require_up_to_date(tmp_path)
+    assert (tmp_path / "y").read_text(encoding="utf-8") == "a\n"
