@@ -786,6 +786,7 @@ stages:
       - src/holigrasp/errors.py
       - src/holigrasp/evaluation/__init__.py
       - src/holigrasp/evaluation/mean_shift.py
+      - src/holigrasp/evaluation/affinity_propagation.py
       - src/holigrasp/gplvm
       - src/holigrasp/io/__init__.py
       - src/holigrasp/io/atomic.py

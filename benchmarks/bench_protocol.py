@@ -13,6 +13,9 @@ Each pair is timed 15 times in turn (shared among the rounds of run.py, a warm-u
   (185 training and 79 test rows of the 3-dim RLMCA projection, the size the protocol queries most);
 * Mean Shift (every seed at once) against scikit-learn's ``MeanShift(bin_seeding=True)`` on the
   labelled 30 % of Wine, standardised, bandwidth at the 0.2 quantile;
+* Affinity Propagation with its message passing compiled against scikit-learn's
+  ``AffinityPropagation`` on the unlabelled 70 % of Vowel, standardised, at damping 0.97 (the
+  largest and slowest of the fits ``uci_clustering`` makes of it);
 * a CGPLVM fit (β = 1, the prior on correlations, one inducing point per class, as ``uci_clustering``
   fits them) on the labelled 30 % of Vowel, standardised, with its L-BFGS-B driven by
   :mod:`holigrasp.lbfgsb` against the same fit through ``scipy.optimize.minimize``;
@@ -28,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
-from sklearn.cluster import MeanShift, estimate_bandwidth
+from sklearn.cluster import AffinityPropagation, MeanShift, estimate_bandwidth
 from sklearn.datasets import load_wine
 from sklearn.metrics import adjusted_mutual_info_score
 from sklearn.model_selection import train_test_split
@@ -37,6 +40,7 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.svm import LinearSVC
 
 from holigrasp.datasets.uci import load
+from holigrasp.evaluation.affinity_propagation import CompiledAffinityPropagation
 from holigrasp.evaluation.ami import ami
 from holigrasp.evaluation.knn import KNearestClassifier
 from holigrasp.evaluation.linear_svm import SquaredHingeSVC, squared_hinge_objective
@@ -157,6 +161,16 @@ def run() -> dict:
                  spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), agree])  # fmt: skip
 
     V, v = load("vowel")
+    A = StandardScaler().fit_transform(train_test_split(V, v, train_size=0.7, stratify=v, random_state=0)[0])
+    propagations = {"ours": lambda: CompiledAffinityPropagation(damping=0.97, max_iter=400, random_state=0).fit(A),
+                    "peer": lambda: AffinityPropagation(damping=0.97, max_iter=400, random_state=0).fit(A)}  # fmt: skip
+    times = interleaved(propagations, repeats=15)
+    ours, peer = propagations["ours"](), propagations["peer"]()
+    same = np.array_equal(ours.labels_, peer.labels_) and ours.n_iter_ == peer.n_iter_
+    agree = f"{len(ours.cluster_centers_indices_)} exemplars after {ours.n_iter_} iterations, labels {'equal' if same else 'DIFFER'}"
+    rows.append([f"Affinity Propagation, Vowel 70 % ({len(A)} × {A.shape[1]}), damping 0.97", spread(times["ours"], 1e3),
+                 "AffinityPropagation", spread(times["peer"], 1e3), ratio(times["peer"], times["ours"]), agree])  # fmt: skip
+
     V, _, truth, _ = train_test_split(V, v, train_size=0.3, stratify=v, random_state=0)
     V, k = StandardScaler().fit_transform(V), len(np.unique(v))
     fits = {"ours": lambda: _cgplvm_fit(V, k, minimize_lbfgsb), "peer": lambda: _cgplvm_fit(V, k, _scipy_lbfgsb)}

@@ -32,7 +32,9 @@ the AIC picks β = 1 on every split either way).
 Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
 Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
 training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile; it runs as
-:mod:`holigrasp.evaluation.mean_shift` (scikit-learn's algorithm, every seed at once).
+:mod:`holigrasp.evaluation.mean_shift` (scikit-learn's algorithm, every seed at once), and Affinity
+Propagation as :mod:`holigrasp.evaluation.affinity_propagation` (scikit-learn's, its message passing
+compiled: the same labels bit for bit).
 """
 
 from __future__ import annotations
@@ -45,13 +47,7 @@ from itertools import product
 import numpy as np
 import pyarrow as pa
 from sklearn.base import BaseEstimator, ClusterMixin
-from sklearn.cluster import (
-    AffinityPropagation,
-    AgglomerativeClustering,
-    Birch,
-    MiniBatchKMeans,
-    estimate_bandwidth,
-)
+from sklearn.cluster import AgglomerativeClustering, Birch, MiniBatchKMeans, estimate_bandwidth
 from sklearn.decomposition import PCA
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import calinski_harabasz_score
@@ -60,6 +56,7 @@ from sklearn.model_selection import KFold, StratifiedKFold
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
+from holigrasp.evaluation.affinity_propagation import CompiledAffinityPropagation
 from holigrasp.evaluation.ami import ami, ami_arithmetic
 from holigrasp.evaluation.mean_shift import mean_shift, nearest
 from holigrasp.gplvm.cgplvm import CGPLVM
@@ -135,7 +132,7 @@ class QuantileMeanShift(ClusterMixin, BaseEstimator):
 
 def _clusterer(method: str, setting: dict, k: int, seed: int):
     if method == "ap":
-        return AffinityPropagation(damping=setting["damping"], random_state=seed, max_iter=400)
+        return CompiledAffinityPropagation(damping=setting["damping"], random_state=seed, max_iter=400)
     if method == "ward":
         return NearestCentroidWard(k)
     if method == "birch":
