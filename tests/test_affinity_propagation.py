@@ -84,6 +84,16 @@ def test_precomputed_affinity_is_refused():
         CompiledAffinityPropagation(affinity="precomputed").fit(np.eye(3))
 
 
+@pytest.mark.parametrize("params", [{"damping": 1.0}, {"damping": 0.2}, {"max_iter": 0}, {"convergence_iter": 0}])
+def test_invalid_parameters_are_refused_as_scikit_learn_refuses_them(params):
+    X = datasets()["iris"]
+    with pytest.raises(ValueError) as theirs:
+        AffinityPropagation(**params).fit(X)
+    with pytest.raises(ValueError) as ours:
+        CompiledAffinityPropagation(**params).fit(X)
+    assert str(ours.value) == str(theirs.value).replace("AffinityPropagation", "CompiledAffinityPropagation")
+
+
 def test_the_protocol_uses_it():
     model = _clusterer("ap", {"damping": 0.75}, 3, 0)
     assert isinstance(model, CompiledAffinityPropagation) and model.max_iter == 400 and model.damping == 0.75

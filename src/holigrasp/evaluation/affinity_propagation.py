@@ -4,10 +4,9 @@ The clustering protocol (:mod:`holigrasp.gplvm.protocol`) fits Affinity Propagat
 Dueck 2007; thesis Table 0.5) hundreds of times per ``uci_clustering`` split, up to 400 iterations
 on up to 700 points at damping 0.97. scikit-learn's ``_affinity_propagation`` spends each iteration
 in about a dozen NumPy passes over the n × n messages, each allocating or sweeping the whole
-matrix; :func:`_pass_messages` does the same iteration in three sweeps (responsibilities row by row,
-column sums of the positive responsibilities, availabilities), with the same operations in the same
-order, so the messages, the exemplars and the labels equal scikit-learn's bit for bit
-(``tests/test_affinity_propagation.py``):
+matrix; :func:`_pass_messages` does each iteration in one sweep over the rows, with the same
+operations in the same order, so the exemplars, the labels and the iteration counts equal
+scikit-learn's (``tests/test_affinity_propagation.py``; scikit-learn does not expose its messages):
 
 * responsibilities ``r(i, k) ← s(i, k) − max_{k' ≠ k} (a(i, k') + s(i, k'))``, the first arg-max
   taken as scikit-learn's ``np.argmax``;
@@ -150,6 +149,7 @@ class CompiledAffinityPropagation(AffinityPropagation):
     """scikit-learn's ``AffinityPropagation`` (Euclidean affinity) fitted by :func:`affinity_propagation`."""
 
     def fit(self, X, y=None):
+        self._validate_params()  # scikit-learn's parameter constraints (damping in [0.5, 1), max_iter >= 1, ...)
         if self.affinity != "euclidean":
             raise ValueError(f"CompiledAffinityPropagation takes affinity='euclidean' only, not {self.affinity!r}")
         X = validate_data(self, X, dtype=np.float64)
