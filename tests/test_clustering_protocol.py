@@ -16,6 +16,7 @@ from holigrasp.gplvm.protocol import (
     ClusteringSettings,
     NearestCentroidWard,
     QuantileMeanShift,
+    _Fits,
     build,
     chi,
     evaluate_split,
@@ -53,6 +54,26 @@ def test_the_gplvm_pipelines_take_the_settings_prior_and_scaling(prior):
     assert pipeline[-1].prior == prior and pipeline[-1].beta == 10.0 and pipeline[-1].n_inducing == 3
     assert [name for name, _ in pipeline.steps] == ["scale", "model"]
     assert [name for name, _ in build("gplvm", {**setting, "standardise": False}, 3, settings, 0).steps] == ["model"]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_shared_preprocessing_labels_as_a_pipeline_per_setting(method):
+    """Every setting of a method fitted through one split's shared preprocessing (and its shared transforms of
+    the rows it predicts) labels the training and held-out rows as that setting's own scikit-learn Pipeline does,
+    bit for bit: PPCA's fit_transform and transform differ in the last bits, and each is used where Pipeline uses it."""
+    Y, y = load("wine")
+    rng = np.random.default_rng(3)
+    order = rng.permutation(len(Y))
+    train, held_out = Y[order[:90]], Y[order[90:]]
+    settings = ClusteringSettings(**{**TINY.__dict__, "standardise_grid": (False, True), "pca_grid": (0, 2, 5)})
+    fits = _Fits(3, settings, seed=5)
+    for setting in grid(method, "d_ge2", 3, Y.shape[1], settings):
+        _, labels = fits.fit(method, setting, train, "train")
+        predicted = fits.predict(method, setting, "train", held_out, "held-out")
+        pipeline = build(method, setting, 3, settings, seed=5).fit(train)
+        theirs = pipeline[-1].labels_ if hasattr(pipeline[-1], "labels_") else pipeline.predict(train)
+        np.testing.assert_array_equal(labels, theirs, err_msg=json.dumps(setting))
+        np.testing.assert_array_equal(predicted, pipeline.predict(held_out), err_msg=json.dumps(setting))
 
 
 def test_ward_predicts_the_nearest_centroid():

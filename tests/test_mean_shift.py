@@ -8,7 +8,7 @@ from sklearn.cluster import MeanShift, estimate_bandwidth
 from sklearn.datasets import load_digits, load_iris, load_wine, make_blobs
 from sklearn.preprocessing import StandardScaler
 
-from holigrasp.evaluation.mean_shift import mean_shift
+from holigrasp.evaluation.mean_shift import STOP, climb, mean_shift
 from holigrasp.gplvm.protocol import QuantileMeanShift
 
 
@@ -55,6 +55,34 @@ def test_sixty_four_dimensions_fall_back_to_point_seeds_where_scikit_learn_raise
     theirs = MeanShift(bandwidth=bandwidth, bin_seeding=False).fit(X)  # the seeds it falls back to
     np.testing.assert_allclose(centres, theirs.cluster_centers_, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(labels, theirs.labels_)
+
+
+def numpy_climb(X, seeds, bandwidth, max_iter):
+    """The climb seed by seed in NumPy: ``np.mean`` of the rows within reach, ``np.linalg.norm`` of the step."""
+    means, counts = np.array(seeds, dtype=np.float64), np.zeros(len(seeds), dtype=np.int64)
+    for seed in range(len(means)):
+        for _ in range(max_iter + 1):
+            members = X[((means[seed] - X) ** 2).sum(1) <= bandwidth**2]
+            counts[seed] = len(members)
+            if not len(members):
+                break
+            old, means[seed] = means[seed].copy(), np.mean(members, axis=0)
+            if np.linalg.norm(means[seed] - old) <= STOP * bandwidth:
+                break
+    return means, counts
+
+
+@pytest.mark.parametrize("name", ["iris", "wine", "wine_raw", "blobs"])
+@pytest.mark.parametrize("max_iter", [3, 300])
+def test_climb_equals_numpy_seed_by_seed_bit_for_bit(name, max_iter):
+    """Every point a seed, at three bandwidths: the same means and counts to the last bit (two or more columns)."""
+    X = datasets()[name]
+    for quantile in (0.05, 0.2, 0.5):
+        bandwidth = float(estimate_bandwidth(X, quantile=quantile))
+        means, counts = climb(X, X, bandwidth, max_iter)
+        theirs, their_counts = numpy_climb(X, X, bandwidth, max_iter)
+        np.testing.assert_array_equal(means, theirs)
+        np.testing.assert_array_equal(counts, their_counts)
 
 
 @pytest.mark.parametrize(("X", "bandwidth", "match"), [

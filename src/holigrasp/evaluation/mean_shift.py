@@ -26,6 +26,7 @@ the seeds, and each point has itself within reach.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from sklearn.cluster import get_bin_seeds
 
@@ -37,28 +38,43 @@ def _squared_distances(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return ((A[:, None, :] - B[None, :, :]) ** 2).sum(2)
 
 
+@numba.njit(cache=True, nogil=True)
+def _shift(X: np.ndarray, within: np.ndarray, means: np.ndarray, counts: np.ndarray, moving: np.ndarray,
+           stop: float, last: bool) -> np.ndarray:  # fmt: skip
+    """One step of the seeds ``moving``: each to the mean of its points ``within`` (rows of ``X`` in order,
+    summed one after another as ``np.mean(X[within[row]], axis=0)`` sums them for two or more columns); the
+    seeds still moving after it (moved by more than ``stop``, and not the ``last`` step)."""
+    still = np.empty(len(moving), dtype=np.int64)
+    n_still = 0
+    for row in range(len(moving)):
+        seed = moving[row]
+        total = np.zeros(X.shape[1])
+        n = 0
+        for i in range(X.shape[0]):
+            if within[row, i]:
+                total += X[i]
+                n += 1
+        counts[seed] = n
+        if n == 0:  # no point within reach: dropped, as scikit-learn's
+            continue
+        step = total / n - means[seed]
+        means[seed] = total / n
+        if np.sqrt(np.dot(step, step)) > stop and not last:  # np.linalg.norm's arithmetic (BLAS ddot)
+            still[n_still] = seed
+            n_still += 1
+    return still[:n_still]
+
+
 def climb(X: np.ndarray, seeds: np.ndarray, bandwidth: float, max_iter: int) -> tuple[np.ndarray, np.ndarray]:
     """(means (S, D), number of points within ``bandwidth`` of each (S,)) after every seed's climb; 0 = dropped."""
     means = np.array(seeds, dtype=np.float64)
     counts = np.zeros(len(means), dtype=np.int64)
     moving = np.arange(len(means))
-    radius2 = bandwidth**2
     for step in range(max_iter + 1):
         if not len(moving):
             break
-        within = _squared_distances(means[moving], X) <= radius2
-        still = []
-        for row, seed in enumerate(moving):
-            members = X[within[row]]
-            if not len(members):
-                counts[seed] = 0  # no point within reach: dropped, as scikit-learn's
-                continue
-            old = means[seed].copy()
-            means[seed] = np.mean(members, axis=0)
-            counts[seed] = len(members)
-            if np.linalg.norm(means[seed] - old) > STOP * bandwidth and step < max_iter:
-                still.append(seed)
-        moving = np.array(still, dtype=np.int64)
+        within = _squared_distances(means[moving], X) <= bandwidth**2
+        moving = _shift(X, within, means, counts, moving, STOP * bandwidth, step == max_iter)
     return means, counts
 
 

@@ -146,17 +146,26 @@ def _clusterer(method: str, setting: dict, k: int, seed: int):
     raise ValueError(f"unknown clustering method {method!r}")
 
 
+def preprocessing(setting: dict, seed: int) -> list[tuple[str, object]]:
+    """The unfitted preprocessing steps of one setting: standardisation, then PPCA (the baselines' ``pca``)."""
+    steps: list[tuple[str, object]] = [("scale", StandardScaler())] if setting["standardise"] else []
+    if setting.get("pca"):
+        steps.append(("pca", PCA(setting["pca"], random_state=seed)))
+    return steps
+
+
+def estimator(method: str, setting: dict, k: int, settings: ClusteringSettings, seed: int):
+    """The unfitted clusterer of one setting (a GP-LVM or a scikit-learn method), without preprocessing."""
+    if method in ("gplvm", "cgplvm"):
+        return CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"], beta=setting["beta"],
+                      prior=settings.prior, n_restarts=settings.n_restarts, max_iter=settings.max_iter,
+                      random_state=seed)  # fmt: skip
+    return _clusterer(method, setting, k, seed)
+
+
 def build(method: str, setting: dict, k: int, settings: ClusteringSettings, seed: int) -> Pipeline:
     """A pipeline (preprocessing, PPCA, clusterer) or (standardise, GP-LVM) for one setting."""
-    if method in ("gplvm", "cgplvm"):
-        model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"], beta=setting["beta"],
-                       prior=settings.prior, n_restarts=settings.n_restarts, max_iter=settings.max_iter,
-                       random_state=seed)  # fmt: skip
-        return Pipeline([*([("scale", StandardScaler())] if setting["standardise"] else []), ("model", model)])
-    steps = [("scale", StandardScaler())] if setting["standardise"] else []
-    if setting["pca"]:
-        steps.append(("pca", PCA(setting["pca"], random_state=seed)))
-    return Pipeline([*steps, ("model", _clusterer(method, setting, k, seed))])
+    return Pipeline([*preprocessing(setting, seed), ("model", estimator(method, setting, k, settings, seed))])
 
 
 def grid(method: str, latent: str, k: int, dim: int, settings: ClusteringSettings,
@@ -175,11 +184,6 @@ def grid(method: str, latent: str, k: int, dim: int, settings: ClusteringSetting
     return [{"standardise": s, "pca": p, **e} for s, p, e in product(settings.standardise_grid, pcas, extra)]
 
 
-def training_labels(model: Pipeline, Y: np.ndarray) -> np.ndarray:
-    step = model[-1]
-    return step.labels_ if hasattr(step, "labels_") else model.predict(Y)
-
-
 def chi(Y_standardised: np.ndarray, labels: np.ndarray) -> float:
     """Calinski–Harabasz index; −∞ when the partition has one cluster or one point per cluster."""
     n_labels = len(np.unique(labels))
@@ -187,27 +191,54 @@ def chi(Y_standardised: np.ndarray, labels: np.ndarray) -> float:
 
 
 class _Fits:
-    """Fits of one split, memoised: the ``d2`` settings reappear in the ``d_ge2`` grids."""
+    """Fits of one split, memoised: the ``d2`` settings reappear in the ``d_ge2`` grids, and every method and
+    setting with the same preprocessing of the same rows shares one fitted preprocessing and one transform of
+    each set of rows it predicts. The steps are deterministic, so this gives the labels a pipeline per setting
+    gives: the clusterer is fitted on the steps' ``fit_transform`` output and predicts from their ``transform``
+    output, as :class:`~sklearn.pipeline.Pipeline` does (PCA's two differ in the last bits)."""
 
     def __init__(self, k: int, settings: ClusteringSettings, seed: int):
-        self.k, self.settings, self.seed, self.memo = k, settings, seed, {}
+        self.k, self.settings, self.seed = k, settings, seed
+        self.models, self.preprocessed, self.transformed = {}, {}, {}
+
+    def _preprocess(self, setting: dict, Y: np.ndarray, part: str) -> tuple[list, np.ndarray]:
+        """(fitted preprocessing steps, their ``fit_transform`` of ``Y``) of ``setting``'s preprocessing on ``part``."""
+        key = (part, setting["standardise"], setting.get("pca", 0))
+        if key not in self.preprocessed:
+            steps, Z = [step for _, step in preprocessing(setting, self.seed)], Y
+            for step in steps:
+                Z = step.fit_transform(Z)  # as Pipeline.fit does, step by step
+            self.preprocessed[key] = steps, Z
+        return self.preprocessed[key]
 
     def fit(self, method: str, setting: dict, Y: np.ndarray, part: str):
-        """(model, training labels) of ``setting`` fitted on ``Y``, named ``part`` (a fold or the training part)."""
+        """(fitted clusterer, training labels) of ``setting`` on ``Y``, named ``part`` (a fold or the training part)."""
         key = (method, json.dumps(setting, sort_keys=True), part)
-        if key not in self.memo:
+        if key not in self.models:
+            _, Z = self._preprocess(setting, Y, part)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ConvergenceWarning)
                 warnings.simplefilter("ignore", UserWarning)
-                model = build(method, setting, self.k, self.settings, self.seed).fit(Y)
-            self.memo[key] = (model, training_labels(model, Y))
-        return self.memo[key]
+                model = estimator(method, setting, self.k, self.settings, self.seed).fit(Z)
+            labels = model.labels_ if hasattr(model, "labels_") else self._predict(model, setting, part, Y, "itself")
+            self.models[key] = model, labels
+        return self.models[key]
 
+    def predict(self, method: str, setting: dict, part: str, Y: np.ndarray, rows: str) -> np.ndarray:
+        """Labels of the rows ``Y`` (named ``rows`` within ``part``) by ``setting``'s clusterer fitted on ``part``."""
+        model, _ = self.models[(method, json.dumps(setting, sort_keys=True), part)]
+        return self._predict(model, setting, part, Y, rows)
 
-def _predict(model, Y):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        return model.predict(Y)
+    def _predict(self, model, setting: dict, part: str, Y: np.ndarray, rows: str) -> np.ndarray:
+        key = (part, setting["standardise"], setting.get("pca", 0), rows)
+        if key not in self.transformed:
+            Z = Y
+            for step in self.preprocessed[key[:3]][0]:
+                Z = step.transform(Z)
+            self.transformed[key] = Z
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            return model.predict(self.transformed[key])
 
 
 def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
@@ -217,8 +248,10 @@ def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
     for setting in candidates:
         fold_scores = []
         for i, (a, b) in enumerate(folds):
-            model, labels = fits.fit(method, setting, Y[a], f"fold{i}")
-            fold_scores.append(ami(np.r_[y[a], y[b]], np.r_[labels, _predict(model, Y[b])]))
+            _, labels = fits.fit(method, setting, Y[a], f"fold{i}")
+            fold_scores.append(
+                ami(np.r_[y[a], y[b]], np.r_[labels, fits.predict(method, setting, f"fold{i}", Y[b], "held-out")])
+            )
         scores.append(float(np.mean(fold_scores)))
     return candidates[int(np.argmax(scores))]
 
@@ -236,11 +269,12 @@ def select_unlabelled(method, candidates, fits: _Fits, Y) -> dict:
     for setting in candidates:
         fold_scores = []
         for i, (a, b) in enumerate(folds):
-            model, labels = fits.fit(method, setting, Y[a], "train" if n_folds == 1 else f"unlabelled-fold{i}")
+            part = "train" if n_folds == 1 else f"unlabelled-fold{i}"
+            model, labels = fits.fit(method, setting, Y[a], part)
             if method == "cgplvm":
-                fold_scores.append(-model[-1].aic())
+                fold_scores.append(-model.aic())
             else:
-                guess = np.r_[labels, _predict(model, Y[b])] if len(b) else labels
+                guess = np.r_[labels, fits.predict(method, setting, part, Y[b], "held-out")] if len(b) else labels
                 fold_scores.append(chi(standardised[np.r_[a, b]], guess))
         scores.append(float(np.mean(fold_scores)))
     return candidates[int(np.argmax(scores))]
@@ -260,8 +294,8 @@ def evaluate_split(experiment, Y, y, train, test, settings: ClusteringSettings, 
             setting = select_labelled(method, candidates, fits, Yt, yt)
         else:
             setting = select_unlabelled(method, candidates, fits, Yt)
-        model, labels = fits.fit(method, setting, Yt, "train")
-        truth, predicted = np.r_[yt, y[test]], np.r_[labels, _predict(model, Y[test])]
+        _, labels = fits.fit(method, setting, Yt, "train")
+        truth, predicted = np.r_[yt, y[test]], np.r_[labels, fits.predict(method, setting, "train", Y[test], "test")]
         rows.append({
             "latent": latent, "method": method,
             "ami": ami(truth, predicted), "ami_arithmetic": ami_arithmetic(truth, predicted),
