@@ -11,7 +11,7 @@ Each pair is timed 15 times in turn (shared among the rounds of run.py, a warm-u
   on the same fold with all 407 columns: time and objective value;
 * the kNN vote against ``KNeighborsClassifier(3)``, fit and predict, on an affordance-sized fold
   (185 training and 79 test rows of the 3-dim RLMCA projection, the size the protocol queries most);
-* Mean Shift (every seed at once) against scikit-learn's ``MeanShift(bin_seeding=True)`` on the
+* Mean Shift (its climb compiled, every seed of a step in one call) against scikit-learn's ``MeanShift(bin_seeding=True)`` on the
   labelled 30 % of Wine, standardised, bandwidth at the 0.2 quantile;
 * Affinity Propagation with its message passing compiled against scikit-learn's
   ``AffinityPropagation`` on the unlabelled 70 % of Vowel, standardised, at damping 0.97 (the
