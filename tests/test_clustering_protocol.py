@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from sklearn.metrics import adjusted_mutual_info_score
+from sklearn.metrics import adjusted_mutual_info_score, calinski_harabasz_score
 
 from holigrasp.datasets.uci import load
 from holigrasp.gplvm.protocol import (
@@ -91,6 +91,24 @@ def test_mean_shift_bandwidth_follows_the_quantile():
     X = np.r_[rng.normal(0, 0.2, (30, 2)), rng.normal(4, 0.2, (30, 2))]
     counts = [len(np.unique(QuantileMeanShift(q).fit(X).labels_)) for q in (0.2, 0.4, 0.95)]
     assert counts[0] >= counts[1] == 2 and counts[2] == 1  # a bandwidth spanning both blobs merges them
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_chi_equals_scikit_learn_bit_for_bit(seed):
+    """Random partitions (integer and string labels, unused label values, one-point clusters) of random and
+    of standardised UCI data."""
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(int(rng.integers(5, 120)), int(rng.integers(1, 14)))) * 10 ** rng.uniform(-3, 3)
+    if seed % 2:
+        X = (X - X.mean(0)) / X.std(0)
+    for n_labels in (2, 3, 7):
+        labels = rng.choice([0, 4, 9, 11, 20, 31, 57][:n_labels], len(X))
+        labels[0] = 99  # a cluster of one point
+        for given in (labels, labels.astype(str)):
+            if 1 < len(np.unique(given)) < len(X):
+                assert chi(X, given) == calinski_harabasz_score(X, given)
+    Y, y = load("wine")
+    assert chi(Y, y) == calinski_harabasz_score(Y, y)
 
 
 def test_chi_refuses_degenerate_partitions():

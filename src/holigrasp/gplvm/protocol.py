@@ -50,7 +50,6 @@ from sklearn.base import BaseEstimator, ClusterMixin
 from sklearn.cluster import AgglomerativeClustering, Birch, MiniBatchKMeans, estimate_bandwidth
 from sklearn.decomposition import PCA
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.metrics import calinski_harabasz_score
 from sklearn.mixture import GaussianMixture
 from sklearn.model_selection import KFold, StratifiedKFold
 from sklearn.pipeline import Pipeline
@@ -185,9 +184,24 @@ def grid(method: str, latent: str, k: int, dim: int, settings: ClusteringSetting
 
 
 def chi(Y_standardised: np.ndarray, labels: np.ndarray) -> float:
-    """Calinski–Harabasz index; −∞ when the partition has one cluster or one point per cluster."""
-    n_labels = len(np.unique(labels))
-    return float(calinski_harabasz_score(Y_standardised, labels)) if 1 < n_labels < len(labels) else -np.inf
+    """Calinski–Harabasz index; −∞ when the partition has one cluster or one point per cluster.
+
+    Scikit-learn's ``calinski_harabasz_score`` operation for operation, so the same value bit for bit
+    (tests/test_clustering_protocol.py), without its input validation: the unlabelled experiment scores a
+    few hundred partitions per split, and the validation took longer than the sums.
+    """
+    classes, index = np.unique(labels, return_inverse=True)
+    n_samples, n_labels = len(Y_standardised), len(classes)
+    if not 1 < n_labels < n_samples:
+        return -np.inf
+    extra, intra = 0.0, 0.0
+    mean = np.mean(Y_standardised, axis=0)
+    for k in range(n_labels):
+        cluster = Y_standardised[index == k]
+        mean_k = np.mean(cluster, axis=0)
+        extra += cluster.shape[0] * np.sum((mean_k - mean) ** 2)
+        intra += np.sum((cluster - mean_k) ** 2)
+    return float(1.0 if intra == 0.0 else extra * (n_samples - n_labels) / (intra * (n_labels - 1.0)))
 
 
 class _Fits:
