@@ -16,6 +16,9 @@ inducing points (ours), by k-means or by a full-covariance GMM (the baselines' G
 points (as a GPy user would, and as the thesis's plain GP-LVM column may have been read), or for the
 test points by their nearest training point's cluster in data space (no latent positions for them). MB k-means on the same standardised data is the
 reference the thesis's numbers agree with. Quality, not speed: one run, the time of each row beside it.
+The last three rows are the stage's own CGPLVM (its grid, seeds and fits) read three ways: chosen as the
+stage chooses, by cross-validated AMI; by the lowest AIC instead; and each split's best setting by its own
+test score, an oracle that says how much of the gap any selection rule could close on this grid.
 The fits follow the machine's numerical kernels: run on the AMD AVX2 machine (2026-12-23) the cells of
 the rows measured before on the AVX-512 one moved by up to 0.02 (latent prior α = 1: Iris 0.553 → 0.572).
 """
@@ -35,7 +38,7 @@ from sklearn.preprocessing import StandardScaler
 from holigrasp.datasets.uci import load
 from holigrasp.evaluation.ami import ami
 from holigrasp.gplvm.cgplvm import CGPLVM
-from holigrasp.gplvm.protocol import THESIS_AMI, TRAIN_SIZE
+from holigrasp.gplvm.protocol import THESIS_AMI, TRAIN_SIZE, ClusteringSettings, SplitFits, grid, select_labelled
 from holigrasp.params import load_params
 from holigrasp.seeding import rng_for
 
@@ -156,6 +159,39 @@ def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
     return ami(np.r_[y[train], y[test]], np.r_[labels, predicted]), len(np.unique(labels))
 
 
+def selections(params, Y, y, pairs, dataset: str) -> dict[str, list[tuple[float, int]]]:
+    """(AMI on train + test, clusters found) per split of the stage's CGPLVM (d = 2) chosen from its own grid by
+    each rule: the stage's cross-validated AMI, the lowest AIC (eq. 41) of the fit on the training part, and
+    the best setting by the split's own train + test AMI (an oracle, the most any rule can reach on this grid).
+    The stage's seeds and fits (:class:`holigrasp.gplvm.protocol.SplitFits`), so the first rule is its figure."""
+    settings = ClusteringSettings.of(params)
+    k, out = len(np.unique(y)), {"cv": [], "aic": [], "oracle": []}
+    for i, (train, test) in enumerate(pairs):
+        seed = int(rng_for(params.seed, "uci-clustering", dataset, EXPERIMENT, str(i)).integers(2**31))
+        fits = SplitFits(k, settings, seed)
+        candidates = grid("cgplvm", "d2", k, Y.shape[1], settings, EXPERIMENT)
+        chosen = select_labelled("cgplvm", candidates, fits, Y[train], y[train])
+        scored = []
+        for setting in candidates:
+            model, labels = fits.fit("cgplvm", setting, Y[train], "train")
+            predicted = fits.predict("cgplvm", setting, "train", Y[test], "test")
+            outcome = (ami(np.r_[y[train], y[test]], np.r_[labels, predicted]), len(np.unique(labels)))
+            scored.append((setting == chosen, model.aic(), outcome))
+        out["cv"].append(next(o for is_chosen, _, o in scored if is_chosen))
+        out["aic"].append(min(scored, key=lambda t: t[1])[2])
+        out["oracle"].append(max((o for _, _, o in scored), key=lambda o: o[0]))
+    return out
+
+
+SELECTIONS = {
+    "cv": "the stage's CGPLVM: its grid (β 1, 10, 100 × standardised or not; eq. 38 on correlations, 1 inducing "
+          "point per cluster) chosen by 5-fold cross-validated AMI, the stage's seeds",
+    "aic": "the same grid chosen by the lowest AIC (eq. 41) on the training part instead",
+    "oracle": "the same grid, each split's best setting by its own train + test AMI (an oracle: the ceiling of any "
+              "selection rule on this grid)",
+}  # fmt: skip
+
+
 def run() -> dict:
     params = load_params(ROOT / "params.yaml").uci_clustering
     data = {}
@@ -177,6 +213,17 @@ def run() -> dict:
                 values = np.array([v for v, _ in outcomes])
                 cells += [f"{values.mean():.3f} ± {values.std():.3f}", float(np.mean([c for _, c in outcomes]))]
             rows.append([name, *cells, f"{time.perf_counter() - started:.0f}"])
+        started = time.perf_counter()
+        chosen = {dataset: selections(params, Y, y, pairs, dataset) for dataset, (Y, y, pairs) in data.items()}
+        for rule, name in SELECTIONS.items():
+            cells = []
+            for dataset in data:
+                values = np.array([v for v, _ in chosen[dataset][rule]])
+                cells += [
+                    f"{values.mean():.3f} ± {values.std():.3f}",
+                    float(np.mean([c for _, c in chosen[dataset][rule]])),
+                ]
+            rows.append([name, *cells, f"{time.perf_counter() - started:.0f}" if rule == "cv" else ""])
     thesis = THESIS_AMI[EXPERIMENT]["d2"]
     return {
         "title": "The GP-LVM gap, one hypothesis at a time (labelled 30/70, latent dimension 2)",

@@ -41,17 +41,10 @@ from holigrasp.seeding import rng_for
 log = logging.getLogger(__name__)
 
 
-def settings_of(p: ClusteringParams) -> ClusteringSettings:
-    return ClusteringSettings(p.cv_folds, tuple(p.standardise_grid), tuple(p.pca_grid), tuple(p.latent_grid),
-                              tuple(p.inducing_per_cluster), tuple(p.beta_grid), p.prior, tuple(p.ap_damping),
-                              tuple(p.birch_threshold), tuple(p.meanshift_quantile), p.n_restarts, p.max_iter,
-                              p.unlabelled_cv_folds)  # fmt: skip
-
-
 def evaluate_job(job) -> list[dict]:
     dataset, experiment, index, Y, y, train, test, params = job
     seed = int(rng_for(params.seed, "uci-clustering", dataset, experiment, str(index)).integers(2**31))
-    rows = evaluate_split(experiment, Y, y, train, test, settings_of(params), seed)
+    rows = evaluate_split(experiment, Y, y, train, test, ClusteringSettings.of(params), seed)
     return [{"experiment": experiment, "dataset": dataset, "split": index, **row} for row in rows]
 
 
@@ -68,7 +61,7 @@ def latent_rows(dataset: str, Y: np.ndarray, y: np.ndarray, setting: dict, param
     """Latent points (with cluster and true label) and inducing points of a CGPLVM on the whole dataset."""
     k = len(np.unique(y))
     seed = int(rng_for(params.seed, "uci-clustering-latent", dataset).integers(2**31))
-    model = build("cgplvm", {**setting, "latent": 2}, k, settings_of(params), seed).fit(Y)[-1]
+    model = build("cgplvm", {**setting, "latent": 2}, k, ClusteringSettings.of(params), seed).fit(Y)[-1]
     rows = [{"dataset": dataset, "kind": "point", "index": i, "z1": float(a), "z2": float(b), "cluster": int(c),
              "label": str(t)} for i, ((a, b), c, t) in enumerate(zip(model.latent_, model.labels_, y, strict=True))]  # fmt: skip
     rows += [{"dataset": dataset, "kind": "inducing", "index": i, "z1": float(a), "z2": float(b), "cluster": int(c),

@@ -16,7 +16,7 @@ from holigrasp.gplvm.protocol import (
     ClusteringSettings,
     NearestCentroidWard,
     QuantileMeanShift,
-    _Fits,
+    SplitFits,
     build,
     chi,
     evaluate_split,
@@ -66,7 +66,7 @@ def test_shared_preprocessing_labels_as_a_pipeline_per_setting(method):
     order = rng.permutation(len(Y))
     train, held_out = Y[order[:90]], Y[order[90:]]
     settings = ClusteringSettings(**{**TINY.__dict__, "standardise_grid": (False, True), "pca_grid": (0, 2, 5)})
-    fits = _Fits(3, settings, seed=5)
+    fits = SplitFits(3, settings, seed=5)
     for setting in grid(method, "d_ge2", 3, Y.shape[1], settings):
         _, labels = fits.fit(method, setting, train, "train")
         predicted = fits.predict(method, setting, "train", held_out, "held-out")

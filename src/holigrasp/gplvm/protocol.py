@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import json
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from itertools import product
 
 import numpy as np
@@ -92,6 +92,13 @@ class ClusteringSettings:
     n_restarts: int
     max_iter: int
     unlabelled_cv_folds: int  # folds of the unlabelled experiment's selection (1 = one fit on the training part)
+
+    @classmethod
+    def of(cls, params) -> ClusteringSettings:
+        """The grids of a ``uci_clustering`` section (:class:`holigrasp.schema.uci_clustering.ClusteringParams`),
+        whose fields have these names."""
+        values = (getattr(params, field.name) for field in fields(cls))
+        return cls(*(tuple(v) if isinstance(v, list) else v for v in values))
 
 
 class NearestCentroidWard(ClusterMixin, BaseEstimator):
@@ -204,7 +211,7 @@ def chi(Y_standardised: np.ndarray, labels: np.ndarray) -> float:
     return float(1.0 if intra == 0.0 else extra * (n_samples - n_labels) / (intra * (n_labels - 1.0)))
 
 
-class _Fits:
+class SplitFits:
     """Fits of one split, memoised: the ``d2`` settings reappear in the ``d_ge2`` grids, and every method and
     setting with the same preprocessing of the same rows shares one fitted preprocessing and one transform of
     each set of rows it predicts. The steps are deterministic, so this gives the labels a pipeline per setting
@@ -255,7 +262,7 @@ class _Fits:
             return model.predict(self.transformed[key])
 
 
-def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
+def select_labelled(method, candidates, fits: SplitFits, Y, y) -> dict:
     """The setting with the best mean cross-validated AMI (first wins ties)."""
     folds = list(StratifiedKFold(fits.settings.cv_folds, shuffle=True, random_state=fits.seed).split(Y, y))
     scores = []
@@ -270,7 +277,7 @@ def select_labelled(method, candidates, fits: _Fits, Y, y) -> dict:
     return candidates[int(np.argmax(scores))]
 
 
-def select_unlabelled(method, candidates, fits: _Fits, Y) -> dict:
+def select_unlabelled(method, candidates, fits: SplitFits, Y) -> dict:
     """The setting with the best mean cross-validated CHI (baselines, GP-LVM) or lowest mean AIC (CGPLVM) over
     ``unlabelled_cv_folds`` folds; with one "fold" each setting is fitted once on all of ``Y``. First wins ties."""
     n_folds = fits.settings.unlabelled_cv_folds
@@ -300,7 +307,7 @@ def evaluate_split(experiment, Y, y, train, test, settings: ClusteringSettings, 
     dim = Y.shape[1]
     Yt, yt = Y[train], y[train]
     standardised = StandardScaler().fit_transform(Yt)
-    fits = _Fits(k, settings, seed)
+    fits = SplitFits(k, settings, seed)
     rows = []
     for latent, method in product(LATENT, METHODS):
         candidates = grid(method, latent, k, dim, settings, experiment)
