@@ -1,4 +1,4 @@
-"""Flat-kernel mean shift, scikit-learn's ``MeanShift`` algorithm with every seed climbing at once.
+"""Flat-kernel mean shift, scikit-learn's ``MeanShift`` algorithm with every seed's step compiled.
 
 The clustering protocol (:mod:`holigrasp.gplvm.protocol`) fits Mean Shift hundreds of times on
 30–125 points; scikit-learn's ``MeanShift`` asks a ``NearestNeighbors`` index for each seed's
@@ -15,10 +15,14 @@ neighbours one query at a time, and its validation of every query made it a thir
   is dropped;
 * every point gets the label of its nearest centre.
 
-The neighbours of all moving seeds are found with one distance matrix per step, and each mean
-is ``np.mean`` of the same rows scikit-learn averages, so the centres and labels agree with
-``MeanShift(bin_seeding=True, cluster_all=True)`` (``tests/test_mean_shift.py``) up to
-distances tied with the bandwidth to the last bit. One difference by design: where no bin seed
+The neighbours of all moving seeds are found with one NumPy distance matrix per step, and each
+seed's step is compiled (:func:`_shift`): its mean sums the rows within reach in index order, as
+``np.mean(X[within], axis=0)`` does for two or more columns (for one column NumPy sums pairwise, so
+a 1-D mean can differ in the last bit), and its length is ``np.linalg.norm``'s BLAS dot, so the
+means are a seed-by-seed NumPy climb's bit for bit. The centres and labels agree with
+``MeanShift(bin_seeding=True, cluster_all=True)`` (``tests/test_mean_shift.py``): the labels
+exactly, the centres to 10⁻¹² (scikit-learn sums each seed's neighbours in its ``NearestNeighbors``
+index's order), up to distances tied with the bandwidth to the last bit. One difference by design: where no bin seed
 has a point within ``bandwidth`` (scikit-learn raises "No point was within bandwidth"; it
 happens in high dimensions, where the bins are far from the data), the points themselves are
 the seeds, and each point has itself within reach.

@@ -32,7 +32,7 @@ the AIC picks β = 1 on every split either way).
 Ward, Birch, GMM, MiniBatch k-means and the GP-LVMs get the true number of clusters (the thesis fixes it for the AMI comparison); Affinity Propagation and
 Mean Shift find their own. Scikit-learn's Ward has no ``predict``: new points go to the nearest
 training-cluster centroid. Mean Shift's bandwidth is ``estimate_bandwidth`` at the given quantile; it runs as
-:mod:`holigrasp.evaluation.mean_shift` (scikit-learn's algorithm, every seed at once), and Affinity
+:mod:`holigrasp.evaluation.mean_shift` (scikit-learn's algorithm, its climb compiled), and Affinity
 Propagation as :mod:`holigrasp.evaluation.affinity_propagation` (scikit-learn's, its message passing
 compiled: the same labels bit for bit).
 """
