@@ -180,6 +180,8 @@ stages:
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
       - src/holigrasp/metric/rlmca.py
+      - src/holigrasp/metric/rlmca_prox.py
+      - src/holigrasp/numpy_exact.py
       - src/holigrasp/parallel.py
       - src/holigrasp/schema/__init__.py
       - src/holigrasp/schema/base.py
@@ -358,6 +360,8 @@ stages:
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
       - src/holigrasp/metric/rlmca.py
+      - src/holigrasp/metric/rlmca_prox.py
+      - src/holigrasp/numpy_exact.py
       - src/holigrasp/parallel.py
       - src/holigrasp/schema/__init__.py
       - src/holigrasp/schema/base.py
@@ -426,6 +430,8 @@ stages:
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
       - src/holigrasp/metric/rlmca.py
+      - src/holigrasp/metric/rlmca_prox.py
+      - src/holigrasp/numpy_exact.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -639,6 +645,8 @@ stages:
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
       - src/holigrasp/metric/rlmca.py
+      - src/holigrasp/metric/rlmca_prox.py
+      - src/holigrasp/numpy_exact.py
       - src/holigrasp/parallel.py
       - src/holigrasp/schema/__init__.py
       - src/holigrasp/schema/base.py
@@ -879,6 +887,8 @@ stages:
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
       - src/holigrasp/metric/rlmca.py
+      - src/holigrasp/metric/rlmca_prox.py
+      - src/holigrasp/numpy_exact.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/report

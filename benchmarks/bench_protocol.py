@@ -7,8 +7,13 @@ Each pair is timed 15 times in turn (shared among the rounds of run.py, a warm-u
   a grid) against the N × N NumPy reference it is tested with, at the random start and at the
   converged projection of a Pouring cross-validation fold of the grasp features (``data/features/
   grasps.parquet``, N = 1,030, d = 3; run ``make repro`` first);
+* RLMCA's proximal gradient compiled (:mod:`holigrasp.metric.rlmca_prox`) against the NumPy loop it
+  replaces (``proximal_gradient`` around ``rlmca_loss_grad``), a cross-validation fit (c = 2,
+  λ = 0.3 per weighted target pair, 40 iterations at most) on 185 rows of that fold (the size of an
+  affordance fold) and on all 1,030 (a task fold): time, and whether the transforms are equal;
 * the SVM baseline (finite Newton) against scikit-learn's ``LinearSVC`` (liblinear, primal and dual)
-  on the same fold with all 407 columns: time and objective value;
+  on the same fold with all 407 columns, and on its first 185 rows, fewer than the columns, where
+  the Newton steps solve Woodbury's smaller system: time and objective value;
 * the kNN vote against ``KNeighborsClassifier(3)``, fit and predict, on an affordance-sized fold
   (185 training and 79 test rows of the 3-dim RLMCA projection, the size the protocol queries most);
 * Mean Shift (its climb compiled, every seed of a step in one call) against scikit-learn's ``MeanShift(bin_seeding=True)`` on the
@@ -45,6 +50,7 @@ from holigrasp.evaluation.ami import ami
 from holigrasp.evaluation.knn import KNearestClassifier
 from holigrasp.evaluation.linear_svm import SquaredHingeSVC, squared_hinge_objective
 from holigrasp.evaluation.mean_shift import mean_shift
+from holigrasp.evaluation.protocol import pair_scale
 from holigrasp.features.stack import read_feature_groups
 from holigrasp.gplvm import cgplvm
 from holigrasp.gplvm.cgplvm import CGPLVM
@@ -52,11 +58,16 @@ from holigrasp.grasping.tasks import task_problem
 from holigrasp.lbfgsb import minimize_lbfgsb
 from holigrasp.metric.kernels import margin_loss_grad
 from holigrasp.metric.rlmca import (
+    PROX_MEMORY,
     RLMCA,
     margin_pair_weights,
+    proximal_gradient,
+    rlmca_loss_grad,
     squared_distances,
     target_neighbours,
 )
+from holigrasp.metric.rlmca_prox import proximal_margin
+from holigrasp.numpy_exact import DGEMM
 
 from timing import conditions, interleaved, ratio, spread
 
@@ -81,6 +92,18 @@ def _reference(Z, targets, y, weights, c):
                                    "smooth_hinge")  # fmt: skip
     degree = A.sum(1) + A.sum(0)
     return value, 2.0 * (degree[:, None] * Z - A @ Z - A.T @ Z)
+
+
+def _prox_fits(X, y, objects, start) -> dict:
+    """A cross-validation fit of RLMCA's proximal gradient (c = 2, λ = 0.3 per weighted target pair, 40
+    iterations at most), compiled ("ours") and as the NumPy loop ("ref")."""
+    targets, weights = target_neighbours(X, y, 3, objects), len(y) / np.bincount(y)[y]
+    lam = 0.3 * pair_scale(y, 3)
+    args = (X, targets, y, weights, 2.0, 0.0, 3, "smooth_hinge")
+    return {"ours": lambda: proximal_margin(start, X, targets, y, weights, 2.0, lam, "smooth_hinge", 40, 1e-4,
+                                            PROX_MEMORY, DGEMM),
+            "ref": lambda: proximal_gradient(lambda flat: rlmca_loss_grad(flat, *args), start, lam, 40, 1e-4,
+                                             PROX_MEMORY)}  # fmt: skip
 
 
 def _svm_objective(model, X, y, C=1.0):
@@ -124,6 +147,15 @@ def run() -> dict:
         rows.append([f"margin objective, {name}", spread(times["ours"], 1e3), "NumPy N × N reference",
                      spread(times["ref"], 1e3), ratio(times["ref"], times["ours"]), agree])  # fmt: skip
 
+    for size in (185, len(y)):
+        fits = _prox_fits(X[:size], y[:size], objects[:size], start)
+        times = interleaved(fits, repeats=15)
+        (L, n_iter, *_), (rL, *_) = fits["ours"](), fits["ref"]()
+        agree = f"{n_iter} iterations, transforms {'equal bit for bit' if np.array_equal(L, rL) else 'DIFFER'}"
+        rows.append([f"RLMCA proximal gradient compiled, {size:,} × {X.shape[1]}", spread(times["ours"], 1e3),
+                     "the NumPy loop (proximal_gradient, rlmca_loss_grad)", spread(times["ref"], 1e3),
+                     ratio(times["ref"], times["ours"]), agree])  # fmt: skip
+
     svms = {"ours": lambda: SquaredHingeSVC().fit(X, y),
             "primal": lambda: LinearSVC(dual=False, tol=1e-6, max_iter=10000).fit(X, y),
             # seeded: liblinear's dual coordinate descent visits the samples in a random order, so an unseeded peer
@@ -138,6 +170,17 @@ def run() -> dict:
         rows.append(["linear SVM (Newton), 1,030 × 407", spread(times["ours"], 1e3),
                      f"LinearSVC, liblinear {peer}, tol 1e-6", spread(times[peer], 1e3), ratio(times[peer], times["ours"]),
                      f"objective ours {objective['ours']:.6g}, peer {objective[peer]:.6g}"])  # fmt: skip
+
+    wide = {"ours": lambda: SquaredHingeSVC().fit(X[:185], y[:185]),
+            "primal": lambda: LinearSVC(dual=False, tol=1e-6, max_iter=10000).fit(X[:185], y[:185])}  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        times = interleaved(wide, repeats=15)
+        objective = {name: _svm_objective(fn(), X[:185], y[:185]) for name, fn in wide.items()}
+    rows.append([f"linear SVM (Newton, Woodbury steps), 185 × {X.shape[1]}", spread(times["ours"], 1e3),
+                 "LinearSVC, liblinear primal, tol 1e-6", spread(times["primal"], 1e3),
+                 ratio(times["primal"], times["ours"]),
+                 f"objective ours {objective['ours']:.6g}, peer {objective['primal']:.6g}"])  # fmt: skip
 
     P = X[:264] @ converged.components_.T  # an affordance-sized problem in the projection the kNN votes in
     Pa, Pb, ya, _ = train_test_split(P, y[:264], test_size=0.3, stratify=y[:264], random_state=0)

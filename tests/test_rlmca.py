@@ -132,13 +132,18 @@ def test_fit_weighs_each_point_by_n_over_its_class_size(balanced, monkeypatch):
     import holigrasp.metric.rlmca as module
 
     seen = []
-    original = module.rlmca_loss_grad
+    loss_grad, compiled = module.rlmca_loss_grad, module.proximal_margin
 
     def spy(flat_L, X, targets, labels, weights, *rest):
         seen.append(np.array(weights))
-        return original(flat_L, X, targets, labels, weights, *rest)
+        return loss_grad(flat_L, X, targets, labels, weights, *rest)
+
+    def compiled_spy(L0, X, targets, labels, weights, *rest):  # the same objective, compiled
+        seen.append(np.array(weights))
+        return compiled(L0, X, targets, labels, weights, *rest)
 
     monkeypatch.setattr(module, "rlmca_loss_grad", spy)
+    monkeypatch.setattr(module, "proximal_margin", compiled_spy)
     X, y = informative_and_noise(n=40)
     y = np.r_[np.zeros(30, int), np.ones(10, int)]
     RLMCA(n_components=2, lam=1.0, balanced=balanced, max_iter=5, random_state=0).fit(X, y)

@@ -8,7 +8,8 @@ penalised like the weights),
 
 which is piecewise quadratic and strictly convex. On the active set A (1 − y_i w̃·x̃_i > 0) it
 is the quadratic with Hessian H = I + 2C X̃_Aᵀ X̃_A, so a Newton step solves H p = −∇f exactly
-(a Cholesky factor, D + 1 ≤ a few hundred) and the method stops after a handful of steps once
+(a Cholesky factor of H, D + 1 ≤ a few hundred, or with fewer active rows than that of the
+Woodbury identity's smaller system, :func:`newton_direction`) and the method stops after a handful of steps once
 A no longer changes: the finite Newton method of Keerthi & DeCoste (JMLR 2005), here with an
 Armijo backtracking line search for its convergence guarantee. On the grasp features (1,030 ×
 407, classes far from separable) L-BFGS needed 350 iterations (0.2 s) to reach a relative
@@ -33,6 +34,24 @@ def squared_hinge_objective(w: np.ndarray, X1: np.ndarray, y: np.ndarray, C: flo
     value = 0.5 * float(w @ w) + C * float(slack @ slack)
     grad = w - 2.0 * C * ((slack * y) @ X1)
     return value, grad
+
+
+def newton_direction(active: np.ndarray, grad: np.ndarray, C: float) -> np.ndarray:
+    """H⁻¹ ∇f for H = I + 2C X̃_Aᵀ X̃_A, the Hessian on the active rows ``active`` (m, D + 1).
+
+    With fewer active rows than columns (the protocols' splits: about 150 rows of 235 columns
+    without PCA) the Woodbury identity solves the m × m system instead of the (D + 1)-square one:
+    H⁻¹ g = g − 2C X̃_Aᵀ (I + 2C X̃_A X̃_Aᵀ)⁻¹ X̃_A g, both matrices symmetric positive definite
+    with eigenvalues ≥ 1, so either Cholesky factor is as well conditioned as the other.
+    """
+    m, width = active.shape
+    if 0 < m < width:
+        gram = 2.0 * C * (active @ active.T)
+        gram[np.diag_indices_from(gram)] += 1.0
+        return grad - 2.0 * C * (active.T @ cho_solve(cho_factor(gram, lower=True), active @ grad))
+    hessian = 2.0 * C * (active.T @ active)
+    hessian[np.diag_indices_from(hessian)] += 1.0
+    return cho_solve(cho_factor(hessian, lower=True), grad)
 
 
 class SquaredHingeSVC(ClassifierMixin, BaseEstimator):
@@ -74,10 +93,7 @@ class SquaredHingeSVC(ClassifierMixin, BaseEstimator):
         self.n_iter_ = 0
         while np.linalg.norm(grad) > stop and self.n_iter_ < self.max_iter:
             self.n_iter_ += 1
-            active = X1[signs * (X1 @ w) < 1.0]
-            hessian = 2.0 * C * (active.T @ active)
-            hessian[np.diag_indices_from(hessian)] += 1.0
-            step = -cho_solve(cho_factor(hessian, lower=True), grad)
+            step = -newton_direction(X1[signs * (X1 @ w) < 1.0], grad, C)
             slope, t = float(grad @ step), 1.0
             while True:  # Armijo backtracking: the full step is taken once the active set has settled
                 candidate = w + t * step

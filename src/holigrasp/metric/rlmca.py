@@ -24,7 +24,8 @@ Choices where the thesis is ambiguous
   gradient descent with eq. 16's subgradient only shrinks columns towards zero; we use
   proximal gradient with Barzilai–Borwein steps (SpaRSA, :func:`proximal_gradient`) instead: a
   gradient step on the smooth part, then the proximal map of λ Σ‖L_m‖, which scales column m
-  by max(0, 1 − tλ/‖L_m‖) and so sets irrelevant columns exactly to zero. The full gradient of
+  by max(0, 1 − tλ/‖L_m‖) and so sets irrelevant columns exactly to zero (compiled in
+  :mod:`holigrasp.metric.rlmca_prox`, the same iterates bit for bit). The full gradient of
   eq. 42 (eq. 11 + eq. 16) is :func:`rlmca_loss_grad`. A column counts as zero when its norm
   is below ``zero_tol`` times the largest one (:meth:`nonzero_columns`).
 
@@ -51,6 +52,9 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from holigrasp.lbfgsb import minimize_lbfgsb
 from holigrasp.metric.kernels import margin_loss_grad
+from holigrasp.metric.rlmca_prox import SUFFICIENT_DECREASE, proximal_margin
+from holigrasp.numpy_exact import AVAILABLE as NUMPY_BLAS_REACHABLE
+from holigrasp.numpy_exact import DGEMM
 
 
 def smooth_hinge(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -187,11 +191,11 @@ def column_shrink(L: np.ndarray, threshold: float) -> np.ndarray:
     return L * scale
 
 
-SUFFICIENT_DECREASE = 1e-4  # SpaRSA's sigma: the share of the quadratic model's decrease a step must achieve
+PROX_MEMORY = 5  # values the non-monotone line search compares with
 
 
 def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: float,
-                      memory: int = 5) -> tuple[np.ndarray, int, bool, float]:  # fmt: skip
+                      memory: int = PROX_MEMORY) -> tuple[np.ndarray, int, bool, float]:  # fmt: skip
     """Proximal gradient with Barzilai–Borwein steps (SpaRSA) for ``f(L) + lam Σ‖L_m‖``; ``smooth(flat) -> (f, ∇f)``.
 
     Each iteration takes the step ``prox(L − t ∇f(L), t·lam)`` with t the BB step ``sᵀs / sᵀy``
@@ -202,6 +206,10 @@ def proximal_gradient(smooth, L0: np.ndarray, lam: float, max_iter: int, tol: fl
     two or three). Stops when an accepted step lowers the objective by less than ``tol``
     (relative). Returns the best point seen (flat), the iterations, whether it converged and the
     objective at that point.
+
+    :meth:`RLMCA.fit` runs its compiled twin :func:`holigrasp.metric.rlmca_prox.proximal_margin`, whose
+    iterates are this loop's bit for bit, when NumPy's BLAS is reachable from numba and d, D ≥ 2;
+    this loop serves the other cases and is the reference the tests compare the twin with.
     """
     shape = L0.shape
 
@@ -426,9 +434,14 @@ class RLMCA(LinearTransformMixin, BaseEstimator):
             result = minimize_lbfgsb(rlmca_loss_grad, L0.ravel(), smooth, maxiter=self.max_iter, gtol=self.tol)
             L, self.n_iter_, self.converged_, message = result.x, int(result.nit), bool(result.success), result.message
             loss = result.fun
+        elif NUMPY_BLAS_REACHABLE and min(L0.shape) >= 2 and X.flags.c_contiguous:  # the same iterates, compiled
+            L, self.n_iter_, self.converged_, loss = proximal_margin(
+                L0, X, targets, y_idx, weights, self.c, self.lam, self.loss, self.max_iter, self.tol, PROX_MEMORY, DGEMM
+            )
+            message = "relative objective change above tol"
         else:
             L, self.n_iter_, self.converged_, loss = proximal_gradient(
-                lambda flat: rlmca_loss_grad(flat, *smooth), L0, float(self.lam), self.max_iter, self.tol
+                lambda flat: rlmca_loss_grad(flat, *smooth), L0, float(self.lam), self.max_iter, self.tol, PROX_MEMORY
             )
             message = "relative objective change above tol"
         self.components_ = L.reshape(d, dim)
