@@ -137,7 +137,9 @@ class Scene:
     def _texture(self, image: np.ndarray) -> int:
         path = Path(self._textures.name) / f"t{self._n_textures}.png"
         self._n_textures += 1
-        Image.fromarray(image).save(path)
+        # PNG is lossless at any level: uncompressed, pybullet reads the same pixels, and a material
+        # training patch renders in 59 ms instead of 87 (its two textures were a third of the time)
+        Image.fromarray(image).save(path, compress_level=0)
         return self.client.loadTexture(str(path))
 
     def _visual(self, mesh: trimesh.Trimesh) -> int:
