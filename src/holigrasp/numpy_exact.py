@@ -76,25 +76,25 @@ def _dgemm(typingctx, address, trans_a, trans_b, m, n, k, a, lda, b, ldb, c, ldc
 
 
 @numba.njit(cache=True, nogil=True)
+def _product(A, B, m, n, k, trans_a, trans_b, dgemm):  # pragma: no cover - compiled
+    """The (m, n) product of C-ordered A and B with the row-major flags and leading dimensions NumPy passes."""
+    out = np.empty((m, n))
+    _dgemm(dgemm, trans_a, trans_b, m, n, k, A.ctypes.data, A.shape[1], B.ctypes.data, B.shape[1], out.ctypes.data, n)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
 def matmul_abt(A, B, dgemm):  # pragma: no cover - compiled
     """``A @ B.T`` as NumPy computes it: A (m, k) and B (n, k) C-ordered, m, n, k ≥ 2, ``dgemm`` = :data:`DGEMM`;
     returns (m, n)."""
-    m, k = A.shape
-    n = B.shape[0]
-    out = np.empty((m, n))
-    _dgemm(dgemm, _NO_TRANS, _TRANS, m, n, k, A.ctypes.data, k, B.ctypes.data, k, out.ctypes.data, n)
-    return out
+    return _product(A, B, A.shape[0], B.shape[0], A.shape[1], _NO_TRANS, _TRANS, dgemm)
 
 
 @numba.njit(cache=True, nogil=True)
 def matmul_atb(A, B, dgemm):  # pragma: no cover - compiled
     """``A.T @ B`` as NumPy computes it: A (k, m) and B (k, n) C-ordered, m, n, k ≥ 2, ``dgemm`` = :data:`DGEMM`;
     returns (m, n)."""
-    k, m = A.shape
-    n = B.shape[1]
-    out = np.empty((m, n))
-    _dgemm(dgemm, _TRANS, _NO_TRANS, m, n, k, A.ctypes.data, m, B.ctypes.data, n, out.ctypes.data, n)
-    return out
+    return _product(A, B, A.shape[1], B.shape[1], A.shape[0], _TRANS, _NO_TRANS, dgemm)
 
 
 @numba.njit(cache=True, nogil=True)
