@@ -430,6 +430,7 @@ class RLMCA(LinearTransformMixin, BaseEstimator):
         weights = (n / counts[y_idx]) if self.balanced else np.ones(n)
         L0 = self._initial(X, d, rng)
         smooth = (X, targets, y_idx, weights, float(self.c), 0.0, d, self.loss)
+        message = "relative objective change above tol"  # the proximal gradient's; L-BFGS-B reports its own
         if self.lam == 0:
             result = minimize_lbfgsb(rlmca_loss_grad, L0.ravel(), smooth, maxiter=self.max_iter, gtol=self.tol)
             L, self.n_iter_, self.converged_, message = result.x, int(result.nit), bool(result.success), result.message
@@ -438,12 +439,10 @@ class RLMCA(LinearTransformMixin, BaseEstimator):
             L, self.n_iter_, self.converged_, loss = proximal_margin(
                 L0, X, targets, y_idx, weights, self.c, self.lam, self.loss, self.max_iter, self.tol, PROX_MEMORY, DGEMM
             )
-            message = "relative objective change above tol"
         else:
             L, self.n_iter_, self.converged_, loss = proximal_gradient(
                 lambda flat: rlmca_loss_grad(flat, *smooth), L0, float(self.lam), self.max_iter, self.tol, PROX_MEMORY
             )
-            message = "relative objective change above tol"
         self.components_ = L.reshape(d, dim)
         self.loss_ = float(loss)  # the optimiser's value at L (eq. 42 with the penalty), not evaluated again
         if not self.converged_:
