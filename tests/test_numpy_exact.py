@@ -52,3 +52,17 @@ def test_products_are_numpys_matmul():
         np.testing.assert_array_equal(matmul_abt(A, B, DGEMM), A @ B.T)
         A, B = values(rng, (k, m)), values(rng, (k, n))
         np.testing.assert_array_equal(matmul_atb(A, B, DGEMM), A.T @ B)
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="NumPy's BLAS is not the OpenBLAS of its wheel")
+def test_products_refuse_other_orders_and_mismatched_shapes():
+    """BLAS reads the raw buffers: an F-ordered or transposed view, or a wrong inner size, is an error, not garbage."""
+    A, B = np.ones((3, 5)), np.ones((4, 5))
+    with pytest.raises(ValueError, match="C-ordered"):
+        matmul_abt(np.asfortranarray(A), B, DGEMM)
+    with pytest.raises(ValueError, match="C-ordered"):
+        matmul_atb(A.T, B.T, DGEMM)
+    with pytest.raises(ValueError, match="inner dimensions"):
+        matmul_abt(A, np.ones((4, 6)), DGEMM)
+    with pytest.raises(ValueError, match="inner dimensions"):
+        matmul_atb(A, np.ones((4, 5)), DGEMM)

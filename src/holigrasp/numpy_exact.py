@@ -77,7 +77,14 @@ def _dgemm(typingctx, address, trans_a, trans_b, m, n, k, a, lda, b, ldb, c, ldc
 
 @numba.njit(cache=True, nogil=True)
 def _product(A, B, m, n, k, trans_a, trans_b, dgemm):  # pragma: no cover - compiled
-    """The (m, n) product of C-ordered A and B with the row-major flags and leading dimensions NumPy passes."""
+    """The (m, n) product of C-ordered A and B with the row-major flags and leading dimensions NumPy passes.
+
+    BLAS reads the raw buffers: an array in another order, or sizes that do not match, would be read
+    wrongly or out of bounds, so both are refused (ValueError) before the call."""
+    if not (A.flags.c_contiguous and B.flags.c_contiguous):
+        raise ValueError("numpy_exact products need C-ordered arrays")
+    if A.size != m * k or B.size != k * n:
+        raise ValueError("numpy_exact products: the inner dimensions do not match")
     out = np.empty((m, n))
     _dgemm(dgemm, trans_a, trans_b, m, n, k, A.ctypes.data, A.shape[1], B.ctypes.data, B.shape[1], out.ctypes.data, n)
     return out
