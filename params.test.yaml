@@ -302,6 +302,7 @@ report:
   contact_sheet_captures: 4
   painted_captures: 2
   seed: 7
+  workers: 1
 
 parallel:                   # where the stages' fan-outs run; outputs do not depend on it (no stage tracks it)
   scheduler: null           # null: local processes; local: a Dask LocalCluster; or tcp://host:8786

@@ -318,6 +318,7 @@ report:
   contact_sheet_captures: 12  # captures shown side by side (RGB | depth) in the report
   painted_captures: 6         # captures whose points are painted by feature words
   seed: 7                     # which captures the report samples
+  workers: 2                  # processes drawing the sections (matplotlib); the report does not depend on it
 
 parallel:                   # where the stages' fan-outs run; outputs do not depend on it (no stage tracks it)
   scheduler: null           # null: local processes; local: a Dask LocalCluster; or tcp://host:8786

@@ -16,7 +16,7 @@ from holigrasp.report.affordance_section import add_affordance_section
 from holigrasp.report.changes_box import add_changes_box
 from holigrasp.report.clustering_section import add_clustering_section
 from holigrasp.report.dataset_section import add_dataset_section
-from holigrasp.report.document import Report
+from holigrasp.report.document import assemble
 from holigrasp.report.perception_section import add_features_section, add_segmentation_section
 from holigrasp.report.planning_section import add_planning_section
 from holigrasp.report.prototypes_section import add_prototypes_section
@@ -72,26 +72,28 @@ def main() -> None:
 
     all_params = stage_params(args.params, report=ReportParams, demonstrate=DemonstrateParams)
     params = all_params.report
-    report = Report("holigrasp report", args.figures)
-    add_changes_box(report, args.changes)
-    add_dataset_section(report, args.objects, args.captures, params.contact_sheet_captures, params.seed)
-    add_segmentation_section(report, args.quality)
-    add_features_section(report, args.features, args.point_words, args.features_metrics, args.clouds, args.captures,
-                         params.painted_captures, params.seed)  # fmt: skip
-    add_affordance_section(report, args.affordance_results)
-    add_similarity_section(report, "affordance", args.similarity, args.similarity_metrics, THESIS_TABLE_0_10,
-                           args.clouds, args.captures)  # fmt: skip
-    add_demonstrations_section(report, args.demos, args.demonstrate_metrics, all_params.demonstrate.rules,
-                               args.captures, args.clouds)  # fmt: skip
-    add_tasks_section(report, args.task_results)
-    add_similarity_section(report, "task", args.similarity, args.task_similarity_metrics, THESIS_TABLE_0_12,
-                           args.clouds, args.captures)  # fmt: skip
-    add_planning_section(report, args.planned, args.planning_metrics, args.planned_mcap, args.lift_frames,
-                         args.captures, args.clouds)  # fmt: skip
-    add_prototypes_section(report, args.prototypes, args.prototype_latent, args.prototypes_metrics)
-    add_transfer_section(report, args.transfer_results, args.transfer_metrics, args.transfer_frames)
-    add_uci_section(report, args.uci_results)
-    add_clustering_section(report, args.clustering_results, args.clustering_latent)
+    sections = [
+        (add_changes_box, (args.changes,)),
+        (add_dataset_section, (args.objects, args.captures, params.contact_sheet_captures, params.seed)),
+        (add_segmentation_section, (args.quality,)),
+        (add_features_section, (args.features, args.point_words, args.features_metrics, args.clouds, args.captures,
+                                params.painted_captures, params.seed)),
+        (add_affordance_section, (args.affordance_results,)),
+        (add_similarity_section, ("affordance", args.similarity, args.similarity_metrics, THESIS_TABLE_0_10,
+                                  args.clouds, args.captures)),
+        (add_demonstrations_section, (args.demos, args.demonstrate_metrics, all_params.demonstrate.rules,
+                                      args.captures, args.clouds)),
+        (add_tasks_section, (args.task_results,)),
+        (add_similarity_section, ("task", args.similarity, args.task_similarity_metrics, THESIS_TABLE_0_12,
+                                  args.clouds, args.captures)),
+        (add_planning_section, (args.planned, args.planning_metrics, args.planned_mcap, args.lift_frames,
+                                args.captures, args.clouds)),
+        (add_prototypes_section, (args.prototypes, args.prototype_latent, args.prototypes_metrics)),
+        (add_transfer_section, (args.transfer_results, args.transfer_metrics, args.transfer_frames)),
+        (add_uci_section, (args.uci_results,)),
+        (add_clustering_section, (args.clustering_results, args.clustering_latent)),
+    ]  # fmt: skip
+    report = assemble("holigrasp report", args.figures, sections, params.workers)
     report.write(args.html, args.markdown)
 
 

@@ -1,12 +1,15 @@
-"""The ``report`` stage on the tiny pipeline outputs: every figure it links exists."""
+"""The ``report`` stage on the tiny pipeline outputs: every figure it links exists, and drawing its sections in
+two processes writes the same files as one."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 
 import numpy as np
 import pytest
+import yaml
 
 from holigrasp.affordances import AFFORDANCES
 from holigrasp.evaluation.uci_protocol import BALANCING, METHODS
@@ -144,9 +147,23 @@ def test_the_latent_figure_lists_numbered_classes_by_value():
     assert class_order(["versicolor", "setosa", "3"]) == ["3", "setosa", "versicolor"]
 
 
+def two_worker_profile(path):
+    """The tiny profile with the report's sections drawn in two processes."""
+    raw = yaml.safe_load(TEST_PARAMS.read_text())
+    raw["report"]["workers"] = 2
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
+
+
+def digest(folder):
+    """Relative path → SHA-256 of every file under ``folder``."""
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}  # fmt: skip
+
+
 def test_report_links_every_figure(rendered, segmented, featurised, demonstrated, grasp_featurised, grasp_planned,
                                    prototyped, transferred, tmp_path):  # fmt: skip
-    reports = tmp_path / "reports"
+    reports, two_workers = tmp_path / "reports", tmp_path / "two_workers"
     results = affordance_results(tmp_path / "results.parquet")
     uci = uci_results(tmp_path / "uci.parquet")
     similarity = similarity_outputs("affordance", rendered / "objects.parquet", featurised / "objects.parquet",
@@ -158,8 +175,8 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
     changes = tmp_path / "changes.json"
     changes.write_text(json.dumps({"since": "gentle-otter", "since_finished": "2026-12-13T02:00:00+00:00",
                                    "rows": [["data/metrics/affordances.json", "rlmca.f1", 0.81, 0.83, 0.02]]}))  # fmt: skip
-    run_stage(
-        "report.py", "--params", TEST_PARAMS, "--objects", rendered / "objects.parquet",
+    arguments = [
+        "--objects", rendered / "objects.parquet",
         "--captures", rendered / "captures.parquet", "--quality", segmented / "segment_quality.parquet",
         "--clouds", segmented / "clouds", "--features", featurised / "objects.parquet",
         "--point-words", featurised / "point_words.parquet", "--features-metrics", featurised / "features.json",
@@ -172,9 +189,12 @@ def test_report_links_every_figure(rendered, segmented, featurised, demonstrated
         "--prototypes-metrics", prototyped / "prototypes.json",
         "--transfer-results", transferred / "results.parquet", "--transfer-frames", transferred / "frames.mcap",
         "--transfer-metrics", transferred / "transfer.json",
-        "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--html", reports / "index.html", "--markdown", reports / "report.md", "--figures", reports / "figures",
-        "--changes", changes,
-    )  # fmt: skip
+        "--clustering-results", clustering_results, "--clustering-latent", clustering_latent, "--changes", changes,
+    ]  # fmt: skip
+    for folder, params in ((reports, TEST_PARAMS), (two_workers, two_worker_profile(tmp_path / "params.yaml"))):
+        run_stage("report.py", "--params", params, *arguments, "--html", folder / "index.html",
+                  "--markdown", folder / "report.md", "--figures", folder / "figures")  # fmt: skip
+    assert digest(two_workers) == digest(reports)  # sections drawn in two processes: the same files
     html = (reports / "index.html").read_text()
     links, anchors = re.findall(r"href='#([^']+)'", html), re.findall(r" id='([^']+)'", html)
     assert len(links) > 20 and links == anchors  # every contents entry lands on its heading, in order

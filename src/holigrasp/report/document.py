@@ -3,13 +3,15 @@
 Sections add headings, paragraphs, tables, boxes and matplotlib figures; :meth:`Report.write`
 renders both documents, each opening with a table of contents that links every level-2 and
 level-3 heading (GitHub-style anchors, so the Markdown links work on GitHub and GitLab too). Figures are saved as PNG without a software/date stamp, so an
-unchanged input gives unchanged files.
+unchanged input gives unchanged files. :func:`assemble` draws independent sections in worker processes
+and joins their blocks in document order.
 """
 
 from __future__ import annotations
 
 import html
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from holigrasp.io.atomic import atomic_path  # noqa: E402
+from holigrasp.parallel import parallel_map  # noqa: E402
 
 CSS = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }
@@ -161,6 +164,29 @@ class Report:
         for path, content in ((html_path, self.html()), (markdown_path, self.markdown())):
             with atomic_path(path) as tmp:
                 tmp.write_text(content, encoding="utf-8")
+
+
+Section = tuple[Callable[..., None], tuple]  # (add_section(report, *args), args)
+
+
+def section_blocks(job: tuple[str, Path, Section]) -> list[tuple[str, object]]:
+    """The blocks one section adds to an empty report titled ``job[0]`` with figures in ``job[1]``."""
+    title, figures_dir, (add_section, args) = job
+    report = Report(title, figures_dir)
+    add_section(report, *args)
+    return report.blocks
+
+
+def assemble(title: str, figures_dir: Path, sections: list[Section], workers: int) -> Report:
+    """The report of ``sections`` in document order, each drawn into its own empty report in ``workers`` processes.
+
+    Sections only append blocks and save their own figures (distinct names), so joining the blocks in order
+    gives the documents and figures of adding the sections one after another to one report; matplotlib's
+    layout and rasterising of the figures, most of the stage's time, then runs on every core. The next
+    free worker takes the next section (``chunksize=1``)."""
+    jobs = [(title, figures_dir, section) for section in sections]
+    blocks = parallel_map(section_blocks, jobs, workers, "report sections", progress=False, chunksize=1)
+    return Report(title, figures_dir, [block for section in blocks for block in section])
 
 
 def _slug(text: str) -> str:

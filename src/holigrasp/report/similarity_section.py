@@ -12,7 +12,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
 from holigrasp.report.document import Report
 from holigrasp.report.images import crop_painted
@@ -108,7 +107,7 @@ def painted_figure(painted: pd.DataFrame, labels: list[str], clouds: Path, captu
             if capture_id is None:
                 continue
             cloud, _ = read_cloud(clouds, capture_id)
-            shape = read_capture(captures_path, captures.loc[capture_id]).rgb.shape[:2]
+            shape = int(captures.at[capture_id, "height"]), int(captures.at[capture_id, "width"])
             scores = frame[frame.capture_id == capture_id].sort_values("point").score.to_numpy()
             ax.imshow(crop_painted(shape, cloud["pixels"], red_blue(scores)))
             ax.set_title(f"{label}\n{capture_id}" if capture_id == ids[0] else capture_id, fontsize=8)

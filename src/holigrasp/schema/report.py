@@ -13,3 +13,4 @@ class ReportParams(Section):
     contact_sheet_captures: int = Field(ge=1, le=64)
     painted_captures: int = Field(ge=1, le=32)
     seed: int = Field(ge=0)
+    workers: int = Field(ge=1)
