@@ -19,6 +19,7 @@ from mcap.writer import CompressionType
 from mcap_ros2.decoder import DecoderFactory
 
 from holigrasp.camera import Intrinsics
+from holigrasp.io import recordings as recordings_module
 from holigrasp.io.distortion import Distortion
 from holigrasp.io.ingest import PRESETS, IngestError, ingest_recordings, topics_for
 from holigrasp.io.mcap_capture import McapInputError, Topics, write_capture
@@ -364,11 +365,35 @@ def streaming_peak(tmp_path: Path, n: int, form: str) -> int:
 
 
 @pytest.mark.parametrize("form", ["indexed", "no summary", "zstd file"])
-def test_memory_holds_a_few_frames_not_the_recording(tmp_path, form):
-    """Four times the frames, the same peak: what streaming holds does not grow with the recording."""
+def test_memory_holds_a_few_frames_not_the_recording(tmp_path, form, monkeypatch):
+    """Four times the frames, the same peak: what streaming holds does not grow with the recording (both
+    recordings read as the large ones are, in two passes)."""
+    monkeypatch.setattr(recordings_module, "READ_ONCE_BYTES", 0)
     short, long = streaming_peak(tmp_path, 15, form), streaming_peak(tmp_path, 60, form)
     decoded = 60 * 320 * 240 * (3 + 2)  # the long recording's pixels: colour and 16-bit depth
     assert long < 1.2 * short and long < 0.25 * decoded, f"{form}: peak {short / 1e6:.1f} then {long / 1e6:.1f} MB"
+
+
+@pytest.mark.parametrize("form", ["indexed", "zstd file"])
+def test_a_small_recording_is_read_once_and_gives_the_frames_two_passes_give(tmp_path, form, monkeypatch):
+    streaming_peak(tmp_path, 6, form)  # writes long6.mcap (or .mcap.zstd), about 2 MB
+    path = next(tmp_path.glob("long6.mcap*"))
+    opened = []
+    reader = recordings_module._reader
+
+    def counting_reader(*args):
+        opened.append(args[0])
+        return reader(*args)
+
+    monkeypatch.setattr(recordings_module, "_reader", counting_reader)
+    once = read_frames(path, PLAIN, max_sync_ns=MS)
+    assert len(opened) == 1 and path.stat().st_size <= recordings_module.READ_ONCE_BYTES
+    monkeypatch.setattr(recordings_module, "READ_ONCE_BYTES", path.stat().st_size - 1)
+    twice = read_frames(path, PLAIN, max_sync_ns=MS)
+    assert len(opened) == 3 and len(once) == len(twice) == 6
+    for a, b in zip(once, twice, strict=True):
+        assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth, b.depth)
+        assert (a.stamp_ns, a.log_time_ns, a.intrinsics) == (b.stamp_ns, b.log_time_ns, b.intrinsics)
 
 
 def test_recordings_whose_captures_would_share_ids_are_refused(tmp_path, catalogue):

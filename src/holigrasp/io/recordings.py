@@ -16,6 +16,11 @@ Reading makes two passes over the files so that memory holds a few frames, not t
    are decoded as they stream past, the frame is handed out as soon as it is complete, and a
    message is dropped once no later frame needs it.
 
+A recording of at most :data:`READ_ONCE_BYTES` on disk is read once instead: the first pass keeps
+the wanted messages' bytes, and the second takes them from memory. A capture of ours is one frame
+of about 2 MB, and its second reading (decompressing the chunk and checking its CRC again) was
+about a third of the time :func:`read_frames` took.
+
 Pairing: colour and depth by header stamp, nearest within ``max_sync_ns``, when the stamps are
 distinct on both topics; when they repeat (all zero, as a driver without a clock writes them) by
 log time, if those are distinct; otherwise, or when a colour image is equally near two depth
@@ -56,6 +61,7 @@ PLAUSIBLE_DEPTH_M = (0.05, 20.0)  # a frame's median valid depth, metres: any RG
 COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")
 DEPTH_ENCODINGS = ("16UC1", "mono16", "32FC1")
 BAG_METADATA = "metadata.yaml"
+READ_ONCE_BYTES = 32 * 2**20  # a recording this small on disk is read once (module docstring)
 
 
 @dataclass(frozen=True)
@@ -384,13 +390,21 @@ def _frame(path: Path, topics: Topics, plan: _Plan, decoded: dict[int, object]) 
 # --------------------------------------------------------------------------- the reader
 
 
-def index_recording(recording: Recording, topics: Topics) -> dict[str, _Series]:
-    """Pass 1: every wanted topic's ordinals, log times and header stamps; missing or empty topics raise."""
-    wanted = [
-        t for t in (topics.color, topics.depth, topics.camera_info, topics.pose, topics.mask, topics.part_ids) if t
-    ]
+def _wanted(topics: Topics) -> list[str]:
+    """The topics to read, each once: colour, depth and camera info, and the optional ones that are named."""
+    return list(dict.fromkeys(t for t in (topics.color, topics.depth, topics.camera_info, topics.pose, topics.mask,
+                                          topics.part_ids) if t))  # fmt: skip
+
+
+def index_recording(recording: Recording, topics: Topics,
+                    messages: list[tuple[int, str, object, bytes, int]] | None = None) -> dict[str, _Series]:  # fmt: skip
+    """Pass 1: every wanted topic's ordinals, log times and header stamps; missing or empty topics raise.
+
+    ``messages``: the recording's wanted messages already read (:func:`iter_frames` on a small recording);
+    by default the files are read."""
+    wanted = _wanted(topics)
     index = {t: _Series() for t in wanted}
-    for ordinal, topic, _, data, log_time in _messages(recording, wanted):
+    for ordinal, topic, _, data, log_time in _messages(recording, wanted) if messages is None else messages:
         try:
             stamp = _header_stamp(data)
         except (ValueError, struct.error) as exc:
@@ -417,7 +431,10 @@ def iter_frames(recording: Recording | str | Path, topics: Topics = CANONICAL_TO
     if not isinstance(recording, Recording):
         recording = recording_of(recording)
     path = recording.path
-    plans, _ = plan_frames(index_recording(recording, topics), topics, max_sync_ns, frame_stride, path)
+    wanted = _wanted(topics)
+    size = sum(f.stat().st_size for f in recording.files if f.is_file())  # a missing file: the read names it
+    kept = list(_messages(recording, wanted)) if size <= READ_ONCE_BYTES else None
+    plans, _ = plan_frames(index_recording(recording, topics, kept), topics, max_sync_ns, frame_stride, path)
     last_use: dict[int, int] = {}
     for i, plan in enumerate(plans):
         for ordinal in plan.ordinals():
@@ -425,9 +442,7 @@ def iter_frames(recording: Recording | str | Path, topics: Topics = CANONICAL_TO
     decoders: dict[tuple[str, bytes], object] = {}
     decoded: dict[int, object] = {}
     done = 0
-    wanted = list(dict.fromkeys(t for t in (topics.color, topics.depth, topics.camera_info, topics.pose, topics.mask,
-                                            topics.part_ids) if t))  # fmt: skip
-    for ordinal, topic, schema, data, _ in _messages(recording, wanted):
+    for ordinal, topic, schema, data, _ in _messages(recording, wanted) if kept is None else kept:
         if ordinal not in last_use:
             continue
         key = (schema.name, schema.data)
