@@ -212,6 +212,23 @@ def test_a_kernel_matrix_that_is_not_positive_definite_reads_as_a_failed_point()
     assert np.isfinite(negative_objective(theta, rng.normal(size=(6, 2)), layout, jitter=1e-6)[0])
 
 
+def test_the_negative_objective_is_minus_the_three_terms_and_a_non_finite_value_reads_as_failed():
+    """The compiled value, −(F + log p(Z) + log p(X)), equals the three terms' sum negated to the last bit; with the
+    noise variance overflowing (log σ² = 710, σ² = ∞) F is −∞, and the point reads as failed."""
+    rng = np.random.default_rng(4)
+    layout, Y = Layout(6, 3, 2), rng.normal(size=(6, 2))
+    X, Z = rng.normal(size=(6, 2)), rng.normal(size=(3, 2))
+    for log_noise in (-1.0, 705.0):
+        theta = Layout.pack(X, Z, 0.0, np.zeros(2), log_noise)
+        bound, log_pz, log_px = objective_terms(theta, Y, layout, 1.0, 0.3)
+        value, grad = negative_objective(theta, Y, layout, 1.0, 0.3)
+        assert value == -(bound + log_pz + log_px) and np.isfinite(grad).all() and grad.any()
+    theta = Layout.pack(X, Z, 0.0, np.zeros(2), 710.0)
+    assert objective_terms(theta, Y, layout, 1.0)[0] == -np.inf
+    value, grad = negative_objective(theta, Y, layout, 1.0)
+    assert value == FAILED and not grad.any()
+
+
 def test_latent_prior_pulls_the_latent_points_towards_the_origin():
     Y, _ = blobs()
     free = CGPLVM(3, n_inducing=3, beta=0.0, n_restarts=1, random_state=0).fit(Y)
