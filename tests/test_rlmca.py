@@ -219,3 +219,25 @@ def test_clear_errors(make, estimator, message):
     X, y = make(*informative_and_noise())
     with pytest.raises(ValueError, match=re.escape(message)):
         estimator.fit(X, y)
+
+
+def test_transform_is_the_product_on_every_input_form_and_refuses_what_validation_refuses(monkeypatch):
+    """A C-ordered finite float64 array goes straight to X Lᵀ; other forms are validated first and give the same
+    product; NaN, another width and no rows are refused with scikit-learn's messages."""
+    import holigrasp.metric.rlmca as rlmca_module
+
+    X, y, rng = problem(3)
+    model = RLMCA(n_components=2, max_iter=20, random_state=0).fit(X, y)
+    new = rng.normal(size=(7, X.shape[1]))
+    validated = []
+    validate = rlmca_module.validate_data
+    monkeypatch.setattr(rlmca_module, "validate_data", lambda *a, **k: validated.append(1) or validate(*a, **k))
+    assert np.array_equal(model.transform(new), new @ model.components_.T) and not validated
+    for form in (np.asfortranarray(new), new.astype(np.float32), new.tolist()):
+        assert np.array_equal(model.transform(form), np.asarray(form, dtype=np.float64) @ model.components_.T)
+    assert len(validated) == 2  # the F-ordered array is plain; float32 and the list are validated
+    for bad, message in ((np.where(new > 1.0, np.nan, new), "Input X contains NaN"),
+                         (new[:, :3], "X has 3 features, but RLMCA is expecting 5 features as input"),
+                         (new[:0], "Found array with 0 sample")):  # fmt: skip
+        with pytest.raises(ValueError, match=re.escape(message)):
+            model.transform(bad)

@@ -315,9 +315,19 @@ class LinearTransformMixin(ClassNamePrefixFeaturesOutMixin, TransformerMixin):
         return self.components_.shape[0]
 
     def transform(self, X):
-        """Project (N, D) data to (N, d): ``X Lᵀ``."""
+        """Project (N, D) data to (N, d): ``X Lᵀ``.
+
+        A non-empty, finite float64 ndarray of the fitted width, given to an estimator fitted without
+        feature names, is what scikit-learn's validation would pass through unchanged, so it goes straight
+        to the product: the protocols transform thousands of folds, and the validation took about fifty
+        times as long as the product (160 against 3 µs on an affordance fold). Anything else is validated.
+        """
         check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
+        plain = (type(X) is np.ndarray and X.dtype == np.float64 and X.ndim == 2 and len(X) > 0
+                 and X.shape[1] == self.n_features_in_ and not hasattr(self, "feature_names_in_")
+                 and bool(np.isfinite(X).all()))  # fmt: skip
+        if not plain:
+            X = validate_data(self, X, reset=False, dtype=np.float64)
         return X @ self.components_.T
 
     def column_magnitudes(self) -> np.ndarray:
