@@ -124,8 +124,12 @@ def _rbf_matrix(A, B, s2, inv_ell2):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")  # a division by zero gives ∞ or NaN, not an exception
 def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter, correlation):  # pragma: no cover - compiled
-    """(F, log p(Z), log p(X), ∂(F + log p(Z) + log p(X)) / ∂theta) at ``theta`` (:class:`Layout`; module docstring).
+    """(F, log p(Z), log p(X), their negated sum −(F + log p(Z) + log p(X)), its gradient with respect to theta,
+    whether that value and gradient are finite) at ``theta`` (:class:`Layout`; module docstring).
 
+    The negation and the finiteness checks are here rather than in NumPy between L-BFGS-B's evaluations
+    (:func:`negative_objective`): the same numbers, 139 against 155 µs per evaluation on 238 Vowel rows, and
+    one compiled function (a second one calling this took another 8 s to compile on a fresh machine).
     Raises numpy's LinAlgError when K or S is not positive definite."""
     d = Y.shape[1]
     X = np.ascontiguousarray(theta[: n * q]).reshape((n, q))
@@ -220,35 +224,25 @@ def _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter, correlat
     else:
         grad[at + 1] = np.sum(g_ell)
     grad[at + 1 + n_ell] = d_noise * noise
-    return bound, log_pz, log_px, grad
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _negative(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter, correlation):  # pragma: no cover - compiled
-    """(−(F + log p(Z) + log p(X)), its gradient, whether both are finite) from :func:`_terms`, in one compiled call:
-    the value, the negation and the finiteness checks that :func:`negative_objective` made in NumPy, the same
-    numbers, without their Python calls between the optimiser's evaluations."""
-    bound, log_pz, log_px, grad = _terms(theta, Y, n, m, q, n_ell, bias, linear, beta, alpha, jitter, correlation)
     value = -(bound + log_pz + log_px)
     finite = np.isfinite(value)
     for g in grad:
         finite = finite and np.isfinite(g)
-    return value, -grad, finite
+    return bound, log_pz, log_px, value, -grad, finite
 
 
-def _evaluate(compiled, theta, Y, layout: Layout, beta: float, latent_precision: float, jitter: float,
-              correlation: bool):  # fmt: skip
-    """``compiled`` (:func:`_terms` or :func:`_negative`) at ``theta``, its arguments in the types it was compiled for."""
-    return compiled(np.ascontiguousarray(theta, dtype=np.float64), np.ascontiguousarray(Y, dtype=np.float64),
-                    layout.n, layout.m, layout.q, layout.lengthscales, layout.bias, layout.linear, float(beta),
-                    float(latent_precision), float(jitter), bool(correlation))  # fmt: skip
+def _evaluate(theta, Y, layout: Layout, beta: float, latent_precision: float, jitter: float, correlation: bool):
+    """:func:`_terms` at ``theta``, its arguments in the types it was compiled for."""
+    return _terms(np.ascontiguousarray(theta, dtype=np.float64), np.ascontiguousarray(Y, dtype=np.float64),
+                  layout.n, layout.m, layout.q, layout.lengthscales, layout.bias, layout.linear, float(beta),
+                  float(latent_precision), float(jitter), bool(correlation))  # fmt: skip
 
 
 def objective_terms(theta, Y, layout: Layout, beta: float = 0.0, latent_precision: float = 0.0,
                     jitter: float = JITTER, correlation: bool = False) -> tuple[float, float, float]:  # fmt: skip
     """(F of eq. 30, log p(Z) of eq. 38, log p(X) of eq. 36) at ``theta`` (:class:`Layout`) for centred data Y (N × D);
     ``correlation``: the prior on K_MM's correlations (module docstring)."""
-    bound, log_pz, log_px, _ = _evaluate(_terms, theta, Y, layout, beta, latent_precision, jitter, correlation)
+    bound, log_pz, log_px, *_ = _evaluate(theta, Y, layout, beta, latent_precision, jitter, correlation)
     return float(bound), float(log_pz), float(log_px)
 
 
@@ -257,7 +251,7 @@ def negative_objective(theta, Y, layout: Layout, beta: float = 0.0, latent_preci
     """(−(F + log p(Z) + log p(X)), its gradient) for scipy's L-BFGS-B; a point where K_MM or Σ⁻¹ is not positive
     definite, or the value is not finite, reads as :data:`FAILED` with a zero gradient, so the line search backs off."""
     try:
-        value, grad, finite = _evaluate(_negative, theta, Y, layout, beta, latent_precision, jitter, correlation)
+        *_, value, grad, finite = _evaluate(theta, Y, layout, beta, latent_precision, jitter, correlation)
     except np.linalg.LinAlgError:
         return FAILED, np.zeros(len(theta))
     return (float(value), grad) if finite else (FAILED, np.zeros(len(theta)))
