@@ -87,7 +87,8 @@ features:
   felzenszwalb_sigma: 0.8
   felzenszwalb_min_size: 20
   fpfh_radii_m: [0.01, 0.03, 0.05]  # FPFH support radii (thesis: 1, 3, 5 cm)
-  fpfh_max_nn: 100
+  fpfh_max_nn: 100         # at most this many of the ball's voxel representatives (binds for under 5 %)
+  fpfh_voxel_fraction: 0.25 # FPFH at radius r on the cloud voxelised at r x this (about 60 points in the ball)
   fpfh_words: 40            # k-means codebook size per radius
   hog_cell_px: 8
   hog_words: 33             # k-means codebook over HoG blocks; with the rest the vector has 234 columns

@@ -1,9 +1,10 @@
 """Feature throughput on default-resolution captures, and where the time goes.
 
 Captures of eight categories are rendered and segmented with the default parameters, then
-every feature family is timed on each. The peer is open3d's ``compute_fpfh_feature`` at the
-three radii, the one step a user of Open3D would run anyway; the ratio says what the other
-families cost on top of it.
+every feature family is timed on each. The peer is open3d's bare ``compute_fpfh_feature`` at the
+three radii on the whole cloud, the one step a user of Open3D would run anyway; the ratio says
+what the other families cost on top of it. Our FPFH (the ball sampled on a voxel grid, so that
+the radius is honoured) is timed beside it.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+import open3d as o3d
 from threadpoolctl import threadpool_limits
 
 from holigrasp.catalogue.catalogue import load_catalogue, sample_instances
@@ -33,6 +35,14 @@ from timing import conditions, ratio, spread
 
 ROOT = Path(__file__).resolve().parents[1]
 CATEGORIES = ["mug", "water_bottle", "cereal_box", "hammer", "teapot", "ball", "spray_bottle", "frying_pan"]
+
+
+def bare_fpfh(points: np.ndarray, normals: np.ndarray, radius: float, max_nn: int) -> np.ndarray:
+    """The peer: open3d's FPFH of the whole cloud over its hybrid (radius, max_nn) neighbourhood."""
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    cloud.normals = o3d.utility.Vector3dVector(normals)
+    param = o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=max_nn)
+    return np.asarray(o3d.pipelines.registration.compute_fpfh_feature(cloud, param).data).T
 
 
 def run(repeats: int = 3) -> dict:
@@ -72,11 +82,15 @@ def run(repeats: int = 3) -> dict:
             for cloud, rgb in scenes:
                 rng = np.random.default_rng(0)
                 timed("whole stacked vector", stack_features, cloud, rgb, fp, codebooks, material, rng)
-                peer = 0.0
+                ours = peer = 0.0
                 for r in fp.fpfh_radii_m:
-                    d = timed("FPFH, one radius", fpfh, cloud.points, cloud.normals, r, fp.fpfh_max_nn)
+                    d = timed("FPFH, one radius", fpfh, cloud.points, cloud.normals, r, fp.fpfh_max_nn,
+                              fp.fpfh_voxel_fraction)  # fmt: skip
+                    ours += times["FPFH, one radius"][-1]
+                    timed("FPFH, one radius", bare_fpfh, cloud.points, cloud.normals, r, fp.fpfh_max_nn)
                     peer += times["FPFH, one radius"][-1]
                     timed("FPFH word assignment", assign_words, d, codebooks[fpfh_group(r)])
+                times["FPFH, voxelised ball (ours)"].append(ours)
                 times["FPFH, open3d (peer)"].append(peer)
                 timed("convex hull volume", convex_hull_volume, cloud.points)
                 timed("RANSAC primitives", fit_primitives, cloud.points, cloud.normals, fp.ransac_iterations,
@@ -93,7 +107,7 @@ def run(repeats: int = 3) -> dict:
                     region.mask,
                 )
                 timed("HoG blocks", hog_blocks, rgb, cloud.pixels, fp.hog_cell_px)
-    order = ["whole stacked vector", "FPFH, open3d (peer)"]
+    order = ["whole stacked vector", "FPFH, voxelised ball (ours)", "FPFH, open3d (peer)"]
     per_capture = {name: np.asarray(times[name]) for name in order + [n for n in times if n not in order]}
     del per_capture["FPFH, one radius"]
     words = per_capture["FPFH word assignment"]  # one entry per radius: summed per capture
@@ -110,8 +124,10 @@ def run(repeats: int = 3) -> dict:
         "rows": rows,
         "notes": f"{repeats} rounds over the {len(scenes)} captures after a warm-up round. Whole stacked vector: "
         f"{1 / whole:.2f} captures per second per core. Ratio of the whole to the peer (open3d FPFH at "
-        f"{len(fp.fpfh_radii_m)} radii), capture by capture: "
-        f"{ratio(per_capture['whole stacked vector'], per_capture['FPFH, open3d (peer)'])}. The features stage runs "
+        f"{len(fp.fpfh_radii_m)} radii on the whole cloud, at most {fp.fpfh_max_nn} neighbours), capture by capture: "
+        f"{ratio(per_capture['whole stacked vector'], per_capture['FPFH, open3d (peer)'])}; of our FPFH (the ball "
+        f"sampled at {fp.fpfh_voxel_fraction:g} of the radius, holigrasp.features.surface) to that peer: "
+        f"{ratio(per_capture['FPFH, voxelised ball (ours)'], per_capture['FPFH, open3d (peer)'])}. The features stage runs "
         f"{fp.workers} worker processes, plus the one-off fits of the codebooks and the material classifier. "
         f"{conditions()}.",
     }

@@ -5,7 +5,8 @@ from the captures) and one k-means codebook per bag of words (FPFH per radius, H
 descriptors pooled from all captures; no affordance label is used by either, so none can
 leak into later train/test splits. Then computes every capture's stacked vector and the
 per-point words; the first pass's FPFH descriptors (float32, about 2 MB a capture) are kept
-for the second rather than computed twice.
+for the second rather than computed twice. Each FPFH covers the ball of its radius, sampled on a
+voxel grid (holigrasp.features.surface); the metrics record the voxel edges.
 """
 
 from __future__ import annotations
@@ -23,7 +24,14 @@ from _common import StageError, run_stage, stage_params, write_json
 from holigrasp.catalogue.catalogue import MATERIALS, load_catalogue
 from holigrasp.features.codebook import fit_codebook
 from holigrasp.features.material import MaterialClassifier, train_material_classifier
-from holigrasp.features.stack import Cloud, codebook_descriptors, feature_groups, point_word_groups, stack_features
+from holigrasp.features.stack import (
+    Cloud,
+    codebook_descriptors,
+    feature_groups,
+    fpfh_group,
+    point_word_groups,
+    stack_features,
+)
 from holigrasp.io.atomic import atomic_path
 from holigrasp.io.capture_index import read_capture
 from holigrasp.io.tables import write_table
@@ -176,6 +184,7 @@ def main() -> None:
             "captures": len(rows), "dimension": len(columns),
             "group_sizes": {g: len(c) for g, c in groups.items()},
             "non_finite": 0,
+            "fpfh_voxel_m": {fpfh_group(r): round(r * params.fpfh_voxel_fraction, 6) for r in params.fpfh_radii_m},
             "material_patch_accuracy": round(patch_accuracy, 6),
             "material_capture_accuracy": round(float(np.mean(material_hits)), 6) if material_hits else None,
         })  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import open3d as o3d
 import pytest
 from scipy.special import logsumexp
 
@@ -11,6 +12,7 @@ from holigrasp.features.colour import PALETTE, quantise_colours
 from holigrasp.features.gradients import derivative_magnitude, gradient_features
 from holigrasp.features.material import fisher_vector, grid_keypoints, local_colour_statistics
 from holigrasp.features.stack import feature_groups, point_word_groups
+from holigrasp.features.surface import fpfh, voxel_representatives
 from holigrasp.params import load_params
 
 from conftest import ROOT
@@ -147,3 +149,67 @@ def test_default_stacked_vector_has_234_columns():
     assert sum(len(c) for c in groups.values()) == 234
     assert set(point_word_groups(params)) <= set(groups)
     assert [g for g in groups if g.startswith("fpfh")] == ["fpfh_1cm", "fpfh_3cm", "fpfh_5cm"]
+
+
+def corner_cloud(spacing: float = 0.001) -> tuple[np.ndarray, np.ndarray]:
+    """A 12 × 12 cm floor (z = 0, normal +z) meeting a 6 cm wall at x = 0.2 m (normal −x), points ``spacing`` apart."""
+    g = np.arange(0.0, 0.12, spacing)
+    x, y = np.meshgrid(0.08 + g, 0.04 + g, indexing="ij")
+    floor = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
+    y, z = np.meshgrid(0.04 + g, spacing + np.arange(0.0, 0.06, spacing), indexing="ij")
+    wall = np.stack([np.full(y.size, 0.2), y.ravel(), z.ravel()], 1)
+    normals = np.vstack([np.tile([0.0, 0.0, 1.0], (len(floor), 1)), np.tile([-1.0, 0.0, 0.0], (len(wall), 1))])
+    return np.vstack([floor, wall]), normals
+
+
+def test_fpfh_sees_as_far_as_its_radius():
+    """On a plane every pair has α = φ = θ = 0, so FPFH's three 11-bin blocks each hold one bin (5, 16, 27).
+    A floor point 3 cm from a wall is flat at 1 cm (the FPFH reaches 2r through its neighbours) and
+    sees the wall at 3 and 5 cm, more at 5. The dense cloud's 100 nearest points lie within 6 mm,
+    so the bare open3d call with max_nn = 100 read it as flat at every radius."""
+    points, normals = corner_cloud()
+    i = int(np.argmin(((points - [0.17, 0.10, 0.0]) ** 2).sum(1)))
+    flat = np.zeros(33, dtype=bool)
+    flat[[5, 16, 27]] = True
+    off_plane = {r: float(fpfh(points, normals, r, 100, 0.25)[i, ~flat].sum()) for r in (0.01, 0.03, 0.05)}
+    assert off_plane[0.01] == 0.0
+    assert 0.0 < off_plane[0.03] < off_plane[0.05]
+    far = int(np.argmin(((points - [0.09, 0.10, 0.0]) ** 2).sum(1)))  # 11 cm from the wall
+    assert fpfh(points, normals, 0.05, 100, 0.25)[far, ~flat].sum() == 0.0
+
+
+def test_voxel_representatives_against_a_loop_over_points():
+    rng = np.random.default_rng(3)
+    points = rng.uniform(0.0, 0.05, (400, 3))
+    voxel = 0.01
+    cells = [tuple(c) for c in np.floor((points - points.min(0)) / voxel).astype(int)]
+    members = {}
+    for i, c in enumerate(cells):
+        members.setdefault(c, []).append(i)
+    order = sorted(members)  # the grid index in C order is the cells' lexicographic order
+    expected = []
+    for c in order:
+        idx = members[c]
+        centroid = points[idx].mean(0)
+        expected.append(idx[int(np.argmin([((points[i] - centroid) ** 2).sum() for i in idx]))])
+    representatives, voxel_of_point = voxel_representatives(points, voxel)
+    assert representatives.tolist() == expected
+    assert voxel_of_point.tolist() == [order.index(c) for c in cells]
+
+
+def test_fpfh_with_one_point_per_voxel_is_open3d_on_the_whole_cloud():
+    """A voxel far below the points' spacing keeps every point: the result is open3d's own FPFH."""
+    rng = np.random.default_rng(4)
+    normals = rng.normal(size=(2000, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    points = 0.05 * normals
+    assert len(voxel_representatives(points, 1e-6)[0]) == len(points)
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    cloud.normals = o3d.utility.Vector3dVector(normals)
+    param = o3d.geometry.KDTreeSearchParamHybrid(radius=0.01, max_nn=100)
+    peer = np.asarray(o3d.pipelines.registration.compute_fpfh_feature(cloud, param).data).T
+    np.testing.assert_allclose(fpfh(points, normals, 0.01, 100, 1e-4), peer, rtol=1e-5, atol=1e-4)
+
+
+def test_fpfh_of_no_points_is_empty():
+    assert fpfh(np.empty((0, 3)), np.empty((0, 3)), 0.01, 100, 0.25).shape == (0, 33)

@@ -86,9 +86,17 @@ class Cloud:
     pixels: np.ndarray
 
 
+def fpfh_descriptors(cloud: Cloud, params: FeatureParams) -> dict[str, np.ndarray]:
+    """FPFH group → (N, 33) descriptors of every point at that group's radius."""
+    return {
+        fpfh_group(r): fpfh(cloud.points, cloud.normals, r, params.fpfh_max_nn, params.fpfh_voxel_fraction)
+        for r in params.fpfh_radii_m
+    }
+
+
 def codebook_descriptors(cloud: Cloud, rgb: np.ndarray, params: FeatureParams) -> dict[str, np.ndarray]:
     """The descriptors that bags of words are built from: FPFH per radius and HoG blocks."""
-    out = {fpfh_group(r): fpfh(cloud.points, cloud.normals, r, params.fpfh_max_nn) for r in params.fpfh_radii_m}
+    out = fpfh_descriptors(cloud, params)
     out["hog"] = hog_blocks(rgb, cloud.pixels, params.hog_cell_px)
     return out
 
@@ -146,12 +154,12 @@ def stack_features(
     codebooks: dict[str, np.ndarray],
     material: MaterialClassifier,
     rng: np.random.Generator,
-    fpfh_descriptors: dict[str, np.ndarray] | None = None,
+    descriptors: dict[str, np.ndarray] | None = None,
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """All groups of one capture and the per-point words.
 
-    ``fpfh_descriptors`` (FPFH group → (N, 33)), if given, are the cloud's FPFH descriptors as
-    :func:`codebook_descriptors` computed them: the ``features`` stage reuses its first pass's.
+    ``descriptors`` (FPFH group → (N, 33)), if given, are the cloud's FPFH descriptors as
+    :func:`fpfh_descriptors` computed them: the ``features`` stage reuses its first pass's.
 
     Returns
     -------
@@ -164,11 +172,8 @@ def stack_features(
     words["colour"] = quantise_colours(
         rgb, cloud.pixels, params.felzenszwalb_scale, params.felzenszwalb_sigma, params.felzenszwalb_min_size
     )[2]
-    for radius in params.fpfh_radii_m:
-        name = fpfh_group(radius)
-        descriptors = (fpfh(cloud.points, cloud.normals, radius, params.fpfh_max_nn) if fpfh_descriptors is None
-                       else fpfh_descriptors[name])  # fmt: skip
-        words[name] = assign_words(descriptors, codebooks[name])
+    for name, group_descriptors in (fpfh_descriptors(cloud, params) if descriptors is None else descriptors).items():
+        words[name] = assign_words(group_descriptors, codebooks[name])
     region = object_region(cloud.pixels, rgb.shape[:2], margin=int(params.material.sift_size_px))
     groups = {
         **point_set_groups(cloud, words, rgb, params, codebooks["hog"], rng),

@@ -43,6 +43,18 @@ def add_segmentation_section(report: Report, quality_path: Path) -> None:
                       f"(median {ok.iou.median():.2f}; with depth {ok.iou_with_depth.median():.2f}).")  # fmt: skip
 
 
+def fpfh_sampling(metrics: dict) -> str:
+    """How the FPFH balls were sampled (our choice where the thesis names only the ball), from the stage's metrics."""
+    edges = ", ".join(f"{g[5:-2]} cm: {1000 * v:g} mm" for g, v in metrics["fpfh_voxel_m"].items())
+    return (f"Each FPFH covers the ball of its radius, as the thesis defines it, sampled on a voxel grid of edges {edges} "
+            f"(each voxel's point nearest its centroid; the points of a voxel share its descriptor). Our choice: open3d's "
+            f"at most 100 nearest neighbours alone lie within about 6 mm on these clouds, which made the 3 and 5 cm "
+            f"descriptors the same before 2026-12-24. Honouring the radius moved, on the AVX2 machine's default run: "
+            f"RLMCA's held-out-instance affordance F1 0.542 → 0.550 (kNN 0.523 → 0.549, SVM 0.526 → 0.530), the grasp "
+            f"tasks' 0.609 → 0.623, Table 0.10's mean overlap 1.17 → 1.35, planned grasps' task precision at 1 "
+            f"0.52 → 0.62 and their lift success 0.82 → 0.78, the transfer matrix's lift success 0.90 → 0.84.")  # fmt: skip
+
+
 def add_features_section(
     report: Report, features_path: Path, words_path: Path, metrics_path: Path, clouds_dir: Path,
     captures_path: Path, n: int, seed: int,
@@ -58,7 +70,7 @@ def add_features_section(
         f"{metrics['material_patch_accuracy']:.0%} on held-out patches and names the material of most of an object's "
         f"pixels in {metrics['material_capture_accuracy'] or 0:.0%} of the captures (chance: 17%; the grey-SIFT classifier before 2026-12-15: 27% on the default data). "
         f"Codebooks are unsupervised k-means on descriptors of all captures; no affordance label is "
-        f"used before the affordance splits."
+        f"used before the affordance splits. {fpfh_sampling(metrics)}"
     )
     report.table(["group", "columns", "first column", "last column"], [[g, len(c), c[0], c[-1]] for g, c in groups.items()],
                  caption="The groups of the stacked vector (the map is stored in the Parquet metadata).")  # fmt: skip

@@ -39,6 +39,7 @@ class FeatureParams(Section):
     felzenszwalb_min_size: int = Field(ge=1)
     fpfh_radii_m: list[Annotated[float, Field(gt=0.0, le=0.5)]] = Field(min_length=1)
     fpfh_max_nn: int = Field(ge=5, le=10000)
+    fpfh_voxel_fraction: float = Field(gt=0.0, le=1.0)
     fpfh_words: int = Field(ge=2, le=1000)
     hog_cell_px: int = Field(ge=4, le=64)
     hog_words: int = Field(ge=2, le=1000)
