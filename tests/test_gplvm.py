@@ -350,6 +350,34 @@ def test_the_prior_decorrelates_the_inducing_points():
     assert share[20.0] < 0.5 * share[0.0]
 
 
+def test_on_the_whole_of_iris_the_bound_prefers_a_flat_kernel_that_leaves_a_cluster_empty_and_the_fit_says_so():
+    """At β = 100 on unstandardised Iris (the report's latent figure; holigrasp.report.clustering_section.clusters_found)
+    some single-restart fits keep three clusters and others find two: those have lengthscales several times the
+    latent points' extent, their third inducing point the nearest of no point, a worse clustering prior (eq. 38)
+    and yet the higher objective, so restarts keep them."""
+    from holigrasp.datasets.uci import load
+
+    Y, _ = load("iris")
+    fits = {2: [], 3: []}
+    for seed in range(10):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            model = CGPLVM(3, n_inducing=3, beta=100.0, prior="correlation", n_restarts=1,
+                           random_state=np.random.RandomState([seed, 1])).fit(Y)  # fmt: skip
+        found = len(np.unique(model.labels_))
+        assert any("found 2 of the 3 clusters" in str(w.message) for w in caught) == (found == 2)
+        fits[found].append(model)
+    assert fits[2] and fits[3]
+    for model in fits[2]:
+        extent = np.ptp(model.latent_, axis=0)
+        assert np.all(model.lengthscales_ > 3 * extent)  # the RBF part hardly varies across the latent points
+        assert len(np.unique(model._proximity(model.latent_, model.inducing_).argmax(1))) == 2
+    for model in fits[3]:
+        assert model.lengthscales_.min() < np.ptp(model.latent_, axis=0).max()
+    assert max(m.log_prior_ for m in fits[2]) < min(m.log_prior_ for m in fits[3])
+    assert min(m.objective_ for m in fits[2]) > max(m.objective_ for m in fits[3])
+
+
 @pytest.mark.parametrize(
     ("params", "message"),
     [

@@ -115,14 +115,34 @@ def test_the_clustering_gap_names_each_missed_target_from_the_results():
     def results(iris_cgplvm):
         cells = {("iris", "cgplvm"): iris_cgplvm, ("iris", "gplvm"): 0.68, ("wine", "cgplvm"): 0.82,
                  ("wine", "gplvm"): 0.79, ("wine", "mbkm"): 0.9}  # fmt: skip
-        return pd.DataFrame([{"experiment": e, "latent": "d2", "dataset": d, "method": m, "split": s, "ami": v}
+        return pd.DataFrame([{"experiment": e, "latent": "d2", "dataset": d, "method": m, "split": s,
+                              "ami": v + (0.01 * s if m == "cgplvm" else 0.0)}
                              for (d, m), v in cells.items() for s in range(2)
                              for e in ("labelled_30_70", "unlabelled_70_30")])  # fmt: skip
 
-    text = gap_text(results(0.66))  # thesis Table 0.7, d = 2: CGPLVM 0.77 Iris, 0.83 Wine
-    assert "iris 0.660 against the thesis's 0.77; iris not above GP-LVM (0.660 against 0.680)." in text
+    text = gap_text(results(0.655))  # thesis Table 0.7, d = 2: CGPLVM 0.77 Iris, 0.83 Wine; splits 0.655, 0.665
+    assert ("iris 0.660 against the thesis's 0.77; iris not above GP-LVM (0.660 against 0.680; CGPLVM − GP-LVM split "
+            "by split -0.020 ± 0.005).") in text  # fmt: skip
     assert "wine" not in text.split(". Why")[0]  # 0.82 is within 0.02 of 0.83 and above 0.79
     assert "within 0.02 of the thesis and above GP-LVM on every dataset" in gap_text(results(0.76))
+
+
+def test_the_latent_caption_counts_the_clusters_found_against_the_classes():
+    import pandas as pd
+
+    from holigrasp.report.clustering_section import clusters_found
+
+    def latent(dataset, clusters, labels):
+        rows = [
+            {"dataset": dataset, "kind": "point", "cluster": c, "label": t}
+            for c, t in zip(clusters, labels, strict=True)
+        ]
+        return rows + [{"dataset": dataset, "kind": "inducing", "cluster": c, "label": None} for c in range(3)]
+
+    frame = pd.DataFrame(latent("wine", [0, 1, 2, 2], "abcc") + latent("iris", [0, 1, 1, 1], "abcc"))
+    text = clusters_found(frame)
+    assert text.startswith("Clusters found of those asked for: wine 3 of 3, iris 2 of 3. On iris an inducing point")
+    assert clusters_found(frame[frame.dataset == "wine"]) == "Clusters found of those asked for: wine 3 of 3."
 
 
 def test_the_clustering_text_names_the_datasets_with_fewer_splits():

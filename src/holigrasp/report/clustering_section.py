@@ -48,6 +48,7 @@ def gap_text(results: pd.DataFrame) -> str:
     """
     part = results[(results.experiment == "labelled_30_70") & (results.latent == "d2")]
     means = part.groupby(["dataset", "method"]).ami.mean()
+    by_split = part.pivot_table(index=["dataset", "split"], columns="method", values="ami")
     misses = []
     for dataset in dict.fromkeys(part.dataset):
         ours, plain = means.loc[(dataset, "cgplvm")], means.loc[(dataset, "gplvm")]
@@ -55,7 +56,9 @@ def gap_text(results: pd.DataFrame) -> str:
         if ours < thesis - 0.02:
             misses.append(f"{dataset} {ours:.3f} against the thesis's {thesis:.2f}")
         if ours <= plain:
-            misses.append(f"{dataset} not above GP-LVM ({ours:.3f} against {plain:.3f})")
+            difference = (by_split.cgplvm - by_split.gplvm).loc[dataset]
+            misses.append(f"{dataset} not above GP-LVM ({ours:.3f} against {plain:.3f}; CGPLVM − GP-LVM split by split "
+                          f"{difference.mean():+.3f} ± {difference.std(ddof=0):.3f})")  # fmt: skip
     if not misses:
         return "CGPLVM (labelled 30/70, d = 2) is within 0.02 of the thesis and above GP-LVM on every dataset here."
     return (
@@ -77,6 +80,36 @@ def gap_text(results: pd.DataFrame) -> str:
         "reading clusters out by k-means or a full-covariance GMM on the latent points instead of through the "
         "inducing points (the GMM gains about 0.03 and is not the thesis's readout)."
     )
+
+
+def clusters_found(latent: pd.DataFrame) -> str:
+    """The latent figure's clusters found against those asked for (the true number of classes), per dataset.
+
+    CGPLVM can return fewer (its ``labels_``, with a warning): an inducing point that is the nearest of none of
+    the training points leaves its cluster empty. On the whole of Iris at β = 100 (unstandardised), the
+    figure's setting, that is the fit Titsias' bound prefers: lengthscales 5–25 times the latent points'
+    extent, so the kernel hardly varies across them and two inducing points on the data (correlation 0.99)
+    explain it, the third far off. The fits that keep three clusters put their inducing points along one
+    latent dimension (the other switched off) and have the better prior of eq. 38 but the lower objective
+    (−150.1 against −77.4; tests/test_gplvm.py). The caption says so, lest the figure be read as the splits'
+    clusterings, which the tables score.
+    """
+    counts = []
+    for dataset, frame in latent.groupby("dataset", sort=False):
+        points = frame[frame.kind == "point"]
+        counts.append((dataset, points.cluster.nunique(), points.label.nunique()))
+    text = (
+        "Clusters found of those asked for: " + ", ".join(f"{d} {found} of {asked}" for d, found, asked in counts) + "."
+    )
+    fewer = [d for d, found, asked in counts if found < asked]
+    if fewer:
+        text += (f" On {' and '.join(fewer)} an inducing point is the nearest of no point, so its cluster is empty"
+                 + (": on the whole of Iris Titsias' bound prefers lengthscales several times the latent points' "
+                    "extent, under which the kernel hardly varies across them and two inducing points explain the "
+                    "data, to the fits that keep three clusters, whose better clustering prior (eq. 38) does not "
+                    "make up for it" if "iris" in fewer else "")
+                 + ". The tables score the splits' own fits, on 30 % of the data.")  # fmt: skip
+    return text
 
 
 def class_order(labels) -> list[str]:
@@ -159,6 +192,8 @@ def add_clustering_section(report: Report, results_path: Path, latent_path: Path
             report.heading(f"{TITLES[experiment]}, {LATENT_TITLES[latent]}", 3)
             report.table(*ami_table(results, experiment, latent), caption="the best mean of each dataset in bold")
     report.text(gap_text(results))
-    report.figure(latent_figure(pd.read_parquet(latent_path)), "cgplvm_latent",
+    latent = pd.read_parquet(latent_path)
+    report.figure(latent_figure(latent), "cgplvm_latent",
                   "CGPLVM fitted to each whole dataset (standardised or not) with the setting the labelled experiment chose most "
-                  "often: latent points coloured by their cluster, marker by true class; black crosses: inducing points.")  # fmt: skip
+                  "often: latent points coloured by their cluster, marker by true class; black crosses: inducing points. "
+                  + clusters_found(latent))  # fmt: skip
