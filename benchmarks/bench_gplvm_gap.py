@@ -10,7 +10,8 @@ up to 100); each row below changes one
 thing: the prior strength β, the inducing points per cluster, the merge linkage, the start (PCA or random), the restarts, the
 standardisation, the latent dimension, the latent prior p(X) (eq. 36: none, or N(0, α⁻¹ I)), the kernel's
 starting noise and lengthscale, the inducing inputs' start (a random subset or k-means centres), the
-L-BFGS cap, eq. 38 on correlations instead of covariances, the kernel (the ARD RBF, or with a bias and an ARD linear term added, as
+L-BFGS cap, eq. 38 on correlations instead of covariances, which restart is kept (the best objective, or the
+lowest AIC of eq. 41, which the thesis uses to choose between models), the kernel (the ARD RBF, or with a bias and an ARD linear term added, as
 Lawrence's FGPLVM and GPy build theirs, or the isotropic RBF with one lengthscale, GPy's default), and how a model's clusters are read out — through the
 inducing points (ours), by k-means or by a full-covariance GMM (the baselines' GMM) on the latent
 points (as a GPy user would, and as the thesis's plain GP-LVM column may have been read), or for the
@@ -46,7 +47,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = "labelled_30_70"
 BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
         "latent": 2, "readout": "inducing", "latent_precision": 0.0, "init_noise": 0.1, "init_lengthscale": 1.0, "kernel": "rbf",
-        "ard": True, "init_inducing": "random", "max_iter": 300, "prior": "covariance"}  # fmt: skip
+        "ard": True, "init_inducing": "random", "max_iter": 300, "prior": "covariance", "restart_by": None}  # fmt: skip
 VARIANTS = [
     ("CGPLVM as the stage fitted it before (β = 1, 2 inducing points per cluster, standardised)", {}),
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
@@ -128,6 +129,29 @@ VARIANTS = [
         "2 inducing points per cluster, not standardised, eq. 38 on correlations (β = 1)",
         {"inducing": 2, "standardise": False, "prior": "correlation"},
     ),
+    (
+        "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, the best objective of 5 "
+        "independent single-restart fits",
+        {
+            "inducing": 1,
+            "standardise": False,
+            "prior": "correlation",
+            "beta": 100.0,
+            "n_restarts": 5,
+            "restart_by": "objective",
+        },
+    ),  # fmt: skip
+    (
+        "the same 5 fits, the one with the lowest AIC (eq. 41: the best clustering prior) kept instead",
+        {
+            "inducing": 1,
+            "standardise": False,
+            "prior": "correlation",
+            "beta": 100.0,
+            "n_restarts": 5,
+            "restart_by": "aic",
+        },
+    ),  # fmt: skip
 ]
 
 
@@ -140,12 +164,18 @@ def score(setting: dict, Y, y, train, test, seed: int) -> tuple[float, int]:
         model = MiniBatchKMeans(k, random_state=seed, n_init=3).fit(Yt)
         labels, predicted = model.labels_, model.predict(Ys)
     else:
-        model = CGPLVM(k, n_components=setting["latent"], n_inducing=setting["inducing"] * k, beta=setting["beta"],
-                       latent_precision=setting["latent_precision"], n_restarts=setting["n_restarts"],
-                       linkage=setting["linkage"], init=setting["init"], init_noise=setting["init_noise"],
-                       init_lengthscale=setting["init_lengthscale"], kernel=setting["kernel"], ard=setting["ard"],
-                       init_inducing=setting["init_inducing"], max_iter=setting["max_iter"], prior=setting["prior"],
-                       random_state=seed).fit(Yt)  # fmt: skip
+        options = dict(n_components=setting["latent"], n_inducing=setting["inducing"] * k, beta=setting["beta"],
+                       latent_precision=setting["latent_precision"], linkage=setting["linkage"], init=setting["init"],
+                       init_noise=setting["init_noise"], init_lengthscale=setting["init_lengthscale"],
+                       kernel=setting["kernel"], ard=setting["ard"], init_inducing=setting["init_inducing"],
+                       max_iter=setting["max_iter"], prior=setting["prior"])  # fmt: skip
+        if setting["restart_by"] is None:
+            model = CGPLVM(k, n_restarts=setting["n_restarts"], random_state=seed, **options).fit(Yt)
+        else:  # independent single-restart fits, the same for either rule, kept by the rule
+            fits = [CGPLVM(k, n_restarts=1, random_state=np.random.RandomState([seed, r]), **options).fit(Yt)
+                    for r in range(setting["n_restarts"])]  # fmt: skip
+            rule = {"objective": lambda m: -m.objective_, "aic": lambda m: m.aic()}[setting["restart_by"]]
+            model = min(fits, key=rule)
         if setting["readout"] in ("kmeans", "gmm"):
             readout = (KMeans(k, n_init=10, random_state=seed) if setting["readout"] == "kmeans"
                        else GaussianMixture(k, covariance_type="full", random_state=seed, reg_covar=1e-5))  # fmt: skip
