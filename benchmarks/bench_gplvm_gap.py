@@ -130,6 +130,18 @@ VARIANTS = [
         {"inducing": 2, "standardise": False, "prior": "correlation"},
     ),
     (
+        "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 1000",
+        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 1000.0},
+    ),
+    (
+        "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, latent prior N(0, I)",
+        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 100.0, "latent_precision": 1.0},
+    ),
+    (
+        "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, Z started at k-means centres",
+        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 100.0, "init_inducing": "kmeans"},
+    ),
+    (
         "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, the best objective of 5 "
         "independent single-restart fits",
         {

@@ -69,7 +69,7 @@ def gap_text(results: pd.DataFrame) -> str:
         "merging), cross-validated standardisation, and eq. 38's prior on K_MM's correlations (k / s²) instead of "
         "its covariances, with β up to 100 (the covariance prior scales with the data's units, so one β meant "
         "different strengths on raw and standardised data). Ruled out, each by its row there: the strength "
-        "β (0.1–100) of the covariance prior, 2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, "
+        "β (0.1–100) of the covariance prior, β = 1000 on the correlations, 2–8 inducing points per cluster, single or average linkage, a random start instead of PCA, "
         "1 or 5 restarts, keeping the restart with the lowest AIC (eq. 41, the best clustering prior) instead of the best "
         "objective, latent dimension 3, the latent prior p(X) = N(0, α⁻¹ I) (α = 1, 10), the kernel's start "
         "(σ² from 0.01 s² to s², ℓ from 0.3 to 3), a bias or an ARD linear term added to the RBF kernel (with "
