@@ -48,6 +48,8 @@ EXPERIMENT = "labelled_30_70"
 BASE = {"beta": 1.0, "inducing": 2, "linkage": "complete", "init": "pca", "n_restarts": 2, "standardise": True,
         "latent": 2, "readout": "inducing", "latent_precision": 0.0, "init_noise": 0.1, "init_lengthscale": 1.0, "kernel": "rbf",
         "ard": True, "init_inducing": "random", "max_iter": 300, "prior": "covariance", "restart_by": None}  # fmt: skip
+# the best fixed setting measured (Iris 0.708): the later rows change one thing from it
+BEST = {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 100.0}
 VARIANTS = [
     ("CGPLVM as the stage fitted it before (β = 1, 2 inducing points per cluster, standardised)", {}),
     ("plain GP-LVM (β = 0), read out through the inducing points (the stage's GP-LVM)", {"beta": 0.0}),
@@ -129,41 +131,24 @@ VARIANTS = [
         "2 inducing points per cluster, not standardised, eq. 38 on correlations (β = 1)",
         {"inducing": 2, "standardise": False, "prior": "correlation"},
     ),
-    (
-        "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 1000",
-        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 1000.0},
-    ),
+    ("1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 1000", {**BEST, "beta": 1000.0}),
     (
         "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, latent prior N(0, I)",
-        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 100.0, "latent_precision": 1.0},
+        {**BEST, "latent_precision": 1.0},
     ),
     (
         "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, Z started at k-means centres",
-        {"inducing": 1, "standardise": False, "prior": "correlation", "beta": 100.0, "init_inducing": "kmeans"},
+        {**BEST, "init_inducing": "kmeans"},
     ),
     (
         "1 inducing point per cluster, not standardised, eq. 38 on correlations, β = 100, the best objective of 5 "
         "independent single-restart fits",
-        {
-            "inducing": 1,
-            "standardise": False,
-            "prior": "correlation",
-            "beta": 100.0,
-            "n_restarts": 5,
-            "restart_by": "objective",
-        },
-    ),  # fmt: skip
+        {**BEST, "n_restarts": 5, "restart_by": "objective"},
+    ),
     (
         "the same 5 fits, the one with the lowest AIC (eq. 41: the best clustering prior) kept instead",
-        {
-            "inducing": 1,
-            "standardise": False,
-            "prior": "correlation",
-            "beta": 100.0,
-            "n_restarts": 5,
-            "restart_by": "aic",
-        },
-    ),  # fmt: skip
+        {**BEST, "n_restarts": 5, "restart_by": "aic"},
+    ),
 ]
 
 
