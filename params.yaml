@@ -113,8 +113,8 @@ affordances:
   k: 3                      # target neighbours and kNN neighbours (thesis: 3)
   n_components: 3           # d, the RLMCA projection dimension (thesis: 3)
   c_grid: [0.5, 2.0]        # impostor weight c, cross-validated
-  lam_per_pair_grid: [0.3, 3.0]  # column penalty lambda per weighted target pair, cross-validated: lambda = value * k * sum_i w_i (a fold's fit and the final fit alike)
-  max_iter: 200             # final fit
+  lam_per_pair_grid: [0.03, 0.3]  # column penalty lambda per weighted target pair, cross-validated: lambda = value * k * sum_i w_i (a fold's fit and the final fit alike); [0.3, 3.0] until 2026-12-24 (README: held-out F1 0.550 -> 0.566)
+  max_iter: 500             # final fit (with the smaller lambda 200 left 85 of 575 held-out finals unconverged, 500 leaves 1)
   max_iter_cv: 40           # cross-validation fits (cheaper, as the thesis's hinge-loss approximation)
   tol: 1.0e-4               # relative objective change that stops the proximal gradient
   pca_grid: [0, 2, 5, 10, 20]  # PCA dimensions tried for the kNN and SVM baselines (0 = no PCA)

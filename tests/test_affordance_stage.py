@@ -87,6 +87,13 @@ def test_metrics_names_later_checks_rely_on(evaluated):
         counted = metrics["by_mode"][mode]["rlmca"]
         assert counted["cv_fits"] == part.cv_fits.sum() > 0 and counted["unconverged_cv"] == part.cv_unconverged.sum()
         assert counted["unconverged_final"] == (part.converged == False).sum()  # noqa: E712  (a nullable column)
+    for mode, part in results.groupby("mode"):  # RLMCA − kNN: per split the mean over affordances, then over splits
+        f1 = {(r.affordance, r.split, r.method): r.f1 for r in part.itertuples()}
+        per_split = [np.mean([f1[a, s, "rlmca"] - f1[a, s, "knn"] for a, s_, m in f1 if s_ == s and m == "rlmca"])
+                     for s in sorted(part.split.unique())]  # fmt: skip
+        margin = metrics["by_mode"][mode]["rlmca"]["minus_knn"]
+        assert margin["f1"] == pytest.approx(np.mean(per_split), abs=1e-6)
+        assert margin["se"] == pytest.approx(np.std(per_split, ddof=1) / np.sqrt(len(per_split)), abs=1e-6)
 
 
 def test_every_split_keeps_its_transform(evaluated):

@@ -127,6 +127,28 @@ def test_the_clustering_gap_names_each_missed_target_from_the_results():
     assert "within 0.02 of the thesis and above GP-LVM on every dataset" in gap_text(results(0.76))
 
 
+def test_the_margin_sentence_is_the_split_by_split_difference_with_its_standard_error():
+    import pandas as pd
+
+    from holigrasp.report.affordance_section import margin_sentence
+
+    # two labels, four splits: per split RLMCA − kNN averages to 0.04, 0.02, 0.06, 0.04 (mean 0.04, s.e. √(8e-4/3)/2);
+    # RLMCA − SVM alternates ±0.01 around 0: a tie
+    knn_gap = {0: 0.04, 1: 0.02, 2: 0.06, 3: 0.04}
+    rows = []
+    for split, gap in knn_gap.items():
+        for label, offset in (("a", 0.01), ("b", -0.01)):
+            rlmca = 0.5 + offset
+            rows += [{"task": label, "split": split, "method": "rlmca", "f1": rlmca},
+                     {"task": label, "split": split, "method": "knn", "f1": rlmca - gap + offset},
+                     {"task": label, "split": split, "method": "svm", "f1": rlmca + (0.01 if split % 2 else -0.01)}]  # fmt: skip
+    text = margin_sentence(pd.DataFrame(rows), "task")
+    se = np.sqrt(np.var([0.04, 0.02, 0.06, 0.04], ddof=1) / 4)
+    assert f"RLMCA − kNN +0.040 ± {se:.3f} (RLMCA ahead)" in text
+    assert "RLMCA − SVM +0.000 ± 0.006 (a tie)" in text  # ±0.01 alternating: s.e. 0.01·√(4/3)/2
+    assert "over 4 splits" in text
+
+
 def test_the_latent_caption_counts_the_clusters_found_against_the_classes():
     import pandas as pd
 

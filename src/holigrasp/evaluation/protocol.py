@@ -403,8 +403,21 @@ def evaluate_split(job: SplitJob) -> tuple[list[dict], np.ndarray]:
     return rows, components
 
 
+def paired_margin(results: pd.DataFrame, label_column: str, baseline: str) -> tuple[float, float]:
+    """RLMCA's F1 minus ``baseline``'s split by split: (mean, standard error) over the splits of one mode.
+
+    Per split the difference is averaged over the labels first: the splits are the independent draws, while the
+    labels of one split share its test objects. The standard error is NaN with a single split.
+    """
+    f1 = results.pivot_table(index=[label_column, "split"], columns="method", values="f1")
+    by_split = (f1["rlmca"] - f1[baseline]).groupby(level="split").mean()
+    se = by_split.std(ddof=1) / np.sqrt(len(by_split)) if len(by_split) > 1 else np.nan
+    return float(by_split.mean()), float(se)
+
+
 def summary(results: pd.DataFrame, methods: tuple[str, ...], label_column: str) -> dict:
-    """Mean F1 and accuracy per method over labels and splits, per mode (the random mode also at the top level)."""
+    """Mean F1 and accuracy per method over labels and splits, per mode (the random mode also at the top level);
+    per mode also RLMCA's F1 minus each baseline's, split by split (:func:`paired_margin`)."""
 
     def per_method(frame):
         out = {}
@@ -416,6 +429,9 @@ def summary(results: pd.DataFrame, methods: tuple[str, ...], label_column: str) 
         out["rlmca"]["unconverged_final"] = int((~rlmca.converged.astype(bool)).sum())  # of len(rlmca) final fits
         out["rlmca"]["unconverged_cv"] = int(rlmca.cv_unconverged.sum())  # stopped at max_iter_cv
         out["rlmca"]["cv_fits"] = int(rlmca.cv_fits.sum())
+        for baseline in (m for m in ("knn", "svm") if m in methods):
+            mean, se = paired_margin(frame, label_column, baseline)
+            out["rlmca"][f"minus_{baseline}"] = {"f1": round(mean, 6), "se": None if np.isnan(se) else round(se, 6)}
         return out
 
     modes = {mode: per_method(frame) for mode, frame in results.groupby("mode", sort=True)}

@@ -7,9 +7,11 @@ from pathlib import Path
 import pandas as pd
 
 from holigrasp.affordances import AFFORDANCES, THESIS_NONZERO_SHARE, THESIS_TABLE_0_9
+from holigrasp.evaluation.protocol import paired_margin
 from holigrasp.report.document import Report
 
 METHODS = ("knn", "rlmca", "svm")
+BASELINE_NAMES = {"knn": "kNN", "svm": "SVM"}
 MODE_TITLES = {
     "random": "random 70/30 splits over captures (the thesis protocol)",
     "instance": "70/30 splits holding out whole object instances",
@@ -54,6 +56,20 @@ def convergence_sentence(results: pd.DataFrame) -> str:
             "at theirs (a cheaper, capped fit, as the thesis's hinge approximation).")  # fmt: skip
 
 
+def margin_sentence(results: pd.DataFrame, label_column: str) -> str:
+    """RLMCA against each baseline split by split (:func:`holigrasp.evaluation.protocol.paired_margin`); within two
+    standard errors of zero is called a tie."""
+    parts = []
+    for baseline in [m for m in ("knn", "svm") if m in set(results.method)]:
+        mean, se = paired_margin(results, label_column, baseline)
+        verdict = "a tie" if not abs(mean) > 2 * se else ("RLMCA ahead" if mean > 0 else "RLMCA behind")
+        parts.append(f"RLMCA − {BASELINE_NAMES[baseline]} {mean:+.3f} ± {se:.3f} ({verdict})")
+    return (
+        f"F1 difference split by split (mean over the {label_column}s of a split, then mean ± standard error over "
+        f"{results.split.nunique()} splits; within two standard errors a tie): " + ", ".join(parts) + "."
+    )
+
+
 def add_affordance_section(report: Report, results_path: Path) -> None:
     results = pd.read_parquet(results_path)
     report.heading("Affordance detection")
@@ -70,5 +86,7 @@ def add_affordance_section(report: Report, results_path: Path) -> None:
     for mode, frame in results.groupby("mode", sort=False):
         report.heading(f"Table 0.9, {MODE_TITLES.get(mode, mode)}", 3)
         report.table(
-            ["Affordance (pos,neg)", "kNN", "RLMCA", "% non-zero", "SVM", "thesis RLMCA"], affordance_table(frame)
+            ["Affordance (pos,neg)", "kNN", "RLMCA", "% non-zero", "SVM", "thesis RLMCA"],
+            affordance_table(frame),
+            margin_sentence(frame, "affordance"),
         )

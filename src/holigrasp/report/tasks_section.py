@@ -27,7 +27,7 @@ from holigrasp.grasping.tasks import (
 )
 from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
-from holigrasp.report.affordance_section import convergence_sentence
+from holigrasp.report.affordance_section import convergence_sentence, margin_sentence
 from holigrasp.report.document import Report
 from holigrasp.schema.demonstrate import TaskRuleParams
 
@@ -167,4 +167,4 @@ def add_tasks_section(report: Report, results_path: Path) -> None:
     for mode, frame in results.groupby("mode", sort=False):
         report.heading(f"Table 0.11, {MODE_TITLES.get(mode, mode)}", 3)
         report.table(["Task (pos,neg)", "kNN", "RLMCA", "% non-zero", "SVM", "random", "thesis RLMCA"],
-                     task_table(frame))  # fmt: skip
+                     task_table(frame), margin_sentence(frame, "task"))  # fmt: skip
