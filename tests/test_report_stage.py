@@ -149,6 +149,20 @@ def test_the_margin_sentence_is_the_split_by_split_difference_with_its_standard_
     assert "over 4 splits" in text
 
 
+def test_the_choice_sentence_counts_each_chosen_value_over_the_final_fits():
+    import pandas as pd
+
+    from holigrasp.report.affordance_section import choice_sentence
+
+    rows = [
+        {"method": "rlmca", "c": c, "lam_per_pair": lam} for c, lam in ((0.5, 0.03), (2.0, 0.3), (0.5, 0.3), (2.0, 0.3))
+    ]
+    rows.append({"method": "knn", "c": None, "lam_per_pair": None})  # baselines choose no c or λ
+    text = choice_sentence(pd.DataFrame(rows), "affordances")
+    assert "over its 4 final fits" in text and "`affordances.lam_per_pair_grid`" in text
+    assert "c 0.5 in 50%, 2 in 50%; λ per weighted target pair 0.03 in 25%, 0.3 in 75%." in text
+
+
 def test_the_latent_caption_counts_the_clusters_found_against_the_classes():
     import pandas as pd
 

@@ -56,6 +56,19 @@ def convergence_sentence(results: pd.DataFrame) -> str:
             "at theirs (a cheaper, capped fit, as the thesis's hinge approximation).")  # fmt: skip
 
 
+def choice_sentence(results: pd.DataFrame, section: str) -> str:
+    """How often RLMCA's cross-validation chose each value of c and of λ per weighted target pair over the splits
+    (the grids are ``{section}.c_grid`` and ``{section}.lam_per_pair_grid`` in params.yaml; a value never chosen
+    does not appear)."""
+    rlmca = results[results.method == "rlmca"]
+    parts = []
+    for column, name in (("c", "c"), ("lam_per_pair", "λ per weighted target pair")):
+        shares = rlmca[column].value_counts(normalize=True).sort_index()
+        parts.append(f"{name} " + ", ".join(f"{value:g} in {share:.0%}" for value, share in shares.items()))
+    return (f"RLMCA's cross-validated choices over its {len(rlmca)} final fits (grids `{section}.c_grid` and "
+            f"`{section}.lam_per_pair_grid` in params.yaml): " + "; ".join(parts) + ".")  # fmt: skip
+
+
 def margin_sentence(results: pd.DataFrame, label_column: str) -> str:
     """RLMCA against each baseline split by split (:func:`holigrasp.evaluation.protocol.paired_margin`); within two
     standard errors of zero is called a tie."""
@@ -81,7 +94,12 @@ def add_affordance_section(report: Report, results_path: Path) -> None:
         f"with a cross-validated PCA dimension (0–20). Cells: mean F1 (accuracy %) over {results.split.nunique()} "
         "splits; the best F1 of a row in bold; % = RLMCA's mean share of non-zero columns of L "
         f"(thesis: {THESIS_NONZERO_SHARE:.0%}). The last column is RLMCA's row of thesis Table 0.9 (real Kinect data, "
-        "265 captures), for orientation only: the objects, labels and sensor differ. " + convergence_sentence(results)
+        "265 captures), for orientation only: the objects, labels and sensor differ. "
+        + convergence_sentence(results)
+        + " "
+        + choice_sentence(results, "affordances")
+        + " The thesis names no grid for λ; how this one was chosen, one setting at a time on held-out instances, is "
+        'README\'s "The λ grid, measured".'
     )
     for mode, frame in results.groupby("mode", sort=False):
         report.heading(f"Table 0.9, {MODE_TITLES.get(mode, mode)}", 3)

@@ -27,7 +27,7 @@ from holigrasp.grasping.tasks import (
 )
 from holigrasp.io.capture_index import read_capture
 from holigrasp.perception.clouds import read_cloud
-from holigrasp.report.affordance_section import convergence_sentence, margin_sentence
+from holigrasp.report.affordance_section import choice_sentence, convergence_sentence, margin_sentence
 from holigrasp.report.document import Report
 from holigrasp.schema.demonstrate import TaskRuleParams
 
@@ -163,6 +163,8 @@ def add_tasks_section(report: Report, results_path: Path) -> None:
         "RLMCA's share of non-zero columns. The last column is RLMCA's row of thesis Table 0.11 (a human's "
         "demonstrations on a Kinect, 119 grasps at most per task), for orientation only. "
         + convergence_sentence(results)
+        + " "
+        + choice_sentence(results, "tasks")
     )
     for mode, frame in results.groupby("mode", sort=False):
         report.heading(f"Table 0.11, {MODE_TITLES.get(mode, mode)}", 3)
