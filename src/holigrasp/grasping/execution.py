@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, fields
+from functools import lru_cache
 
 import numpy as np
 
@@ -39,6 +40,14 @@ def support_to_world(capture: dict, camera_in_support: np.ndarray) -> np.ndarray
     return camera_world @ np.linalg.inv(camera_in_support)
 
 
+@lru_cache(maxsize=128)
+def part_meshes(template: str, shape_json: str) -> tuple:
+    """The catalogue object's part meshes (object frame, metres), built once per process: the demonstrations'
+    lift tests rebuild a capture's object for each of its grasps, and building a mug took 50 ms. Not to be
+    modified (the tuple's meshes are shared)."""
+    return tuple(build_parts(template, json.loads(shape_json)).values())
+
+
 @dataclass(frozen=True)
 class CapturedObject:
     """What the simulator needs to rebuild a capture's object: its part meshes and its recorded pose."""
@@ -50,7 +59,7 @@ class CapturedObject:
 
     @classmethod
     def of(cls, capture: dict, object_row: dict, camera_in_support: np.ndarray) -> CapturedObject:
-        meshes = list(build_parts(object_row["template"], json.loads(object_row["shape_json"])).values())
+        meshes = list(part_meshes(object_row["template"], object_row["shape_json"]))
         return cls(meshes, np.array([capture[f"object_{k}"] for k in "xyz"]),
                    np.array([capture[f"object_q{k}"] for k in "xyzw"]),
                    support_to_world(capture, camera_in_support))  # fmt: skip

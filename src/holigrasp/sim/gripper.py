@@ -124,11 +124,17 @@ class ParallelGripper:
         base[:3, 3] = tcp_pose[:3, 3] - TCP_Z * tcp_pose[:3, 2]
         return base
 
-    def hold(self, tcp_pose: np.ndarray) -> None:
-        """Set the constraint that holds the hand to the palm pose of ``tcp_pose`` (no stepping)."""
-        base = self._base_pose(tcp_pose)
-        self.client.changeConstraint(self.constraint, jointChildPivot=base[:3, 3].tolist(),
-                                     jointChildFrameOrientation=Rotation.from_matrix(base[:3, :3]).as_quat().tolist(),
+    def hold(self, tcp_pose: np.ndarray, quaternion_xyzw: np.ndarray | None = None) -> None:
+        """Set the constraint that holds the hand to the palm pose of ``tcp_pose`` (no stepping).
+
+        ``quaternion_xyzw``, optional: ``tcp_pose``'s rotation as scipy's quaternion (the palm's: the two
+        differ by a shift), when the caller has it — a motion of many steps converts its rotations once, not
+        per step (scipy's conversion took longer than a physics step).
+        """
+        if quaternion_xyzw is None:
+            quaternion_xyzw = Rotation.from_matrix(tcp_pose[:3, :3]).as_quat()
+        self.client.changeConstraint(self.constraint, jointChildPivot=self._base_pose(tcp_pose)[:3, 3].tolist(),
+                                     jointChildFrameOrientation=quaternion_xyzw.tolist(),
                                      maxForce=self.settings.constraint_force_n)  # fmt: skip
 
     def set_width(self, width: float, force: float | None = None) -> None:
@@ -155,6 +161,8 @@ class ParallelGripper:
         """Move the TCP in a straight line (and slerped orientation) to ``tcp_pose``; True if it touched anything.
 
         Steps of at most 2 mm at ``speed_m_s``; with ``abort_on_contact`` the move stops at the first contact.
+        The steps' rotations and quaternions are computed in one call each (scipy gives the same numbers as
+        step by step, where it took a sixth of a lift test).
         """
         start, goal = self.tcp.copy(), tcp_pose
         distance = float(np.linalg.norm(goal[:3, 3] - start[:3, 3]))
@@ -162,11 +170,14 @@ class ParallelGripper:
         steps = max(int(np.ceil(max(distance / 0.002, angle / np.radians(1.0)))), 1)
         substeps = max(int(round(max(distance, 0.002 * steps) / steps / self.settings.speed_m_s / self.world.dt)), 1)
         slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([start[:3, :3], goal[:3, :3]])))
+        fractions = np.arange(1, steps + 1) / steps
+        rotations = slerp(fractions).as_matrix()
         touched = False
-        for k in range(1, steps + 1):
-            t = k / steps
-            self.tcp = pose_matrix(start[:3, 3] + t * (goal[:3, 3] - start[:3, 3]), slerp(t).as_matrix())
-            self.hold(self.tcp)
+        for t, rotation, quaternion in zip(
+            fractions, rotations, Rotation.from_matrix(rotations).as_quat(), strict=True
+        ):
+            self.tcp = pose_matrix(start[:3, 3] + t * (goal[:3, 3] - start[:3, 3]), rotation)
+            self.hold(self.tcp, quaternion)
             self.world.settle(substeps)
             if any(self.contacts()):
                 touched = True

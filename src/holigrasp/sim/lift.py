@@ -112,12 +112,13 @@ def _shake(world, gripper, body, settings) -> bool:
     """Move ±``shake_m`` up and down at ``shake_hz`` for ``shake_s``: the object must stay in the hand."""
     before = _object_in_hand(world, gripper, body)
     centre = gripper.tcp.copy()
+    orientation = Rotation.from_matrix(centre[:3, :3]).as_quat()  # the hand only translates
     steps = max(int(round(settings.shake_s / world.dt)), 1)
     for k in range(1, steps + 1):
         pose = centre.copy()
         pose[2, 3] += settings.shake_m * np.sin(2 * np.pi * settings.shake_hz * k * world.dt)
         gripper.tcp = pose
-        gripper.hold(pose)
+        gripper.hold(pose, orientation)
         world.settle(1)
     return _still_held(world, gripper, body, before, settings)
 
