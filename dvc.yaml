@@ -176,6 +176,7 @@ stages:
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -356,6 +357,7 @@ stages:
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -426,6 +428,7 @@ stages:
       - src/holigrasp/io/distortion.py
       - src/holigrasp/io/recordings.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -517,6 +520,7 @@ stages:
       - src/holigrasp/evaluation/__init__.py
       - src/holigrasp/evaluation/ami.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/parallel.py
       - src/holigrasp/perception
       - src/holigrasp/schema/__init__.py
@@ -641,6 +645,7 @@ stages:
       - src/holigrasp/io/schemas.py
       - src/holigrasp/io/tables.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py
@@ -801,6 +806,7 @@ stages:
       - src/holigrasp/io/tables.py
       - src/holigrasp/evaluation/ami.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/parallel.py
       - src/holigrasp/schema/__init__.py
       - src/holigrasp/schema/base.py
@@ -883,6 +889,7 @@ stages:
       - src/holigrasp/io/distortion.py
       - src/holigrasp/io/recordings.py
       - src/holigrasp/lbfgsb.py
+      - src/holigrasp/numba_cache.py
       - src/holigrasp/metric/__init__.py
       - src/holigrasp/metric/kernels.py
       - src/holigrasp/metric/lmnn.py

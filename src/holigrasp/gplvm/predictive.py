@@ -39,6 +39,7 @@ import numba
 import numpy as np
 
 from holigrasp.gplvm.bound import _rbf_matrix
+from holigrasp.numba_cache import key_on
 
 NEWTON_HALVINGS = 20  # step lengths 1, ½, … tried per point and Newton iteration
 NEWTON_TOL = 1e-10  # a point whose move is below this in every latent coordinate has converged
@@ -70,6 +71,7 @@ def _backward(L, b):  # pragma: no cover - compiled
     return out
 
 
+@key_on(_rbf_matrix)
 @numba.njit(cache=True, nogil=True)
 def _kernel_row(x, Z, s2, inv_ell2, bias, w):  # pragma: no cover - compiled
     """(k(x, Z) (M,), its RBF part (M,), k(x, x)) of the GP's kernel at one latent point x (q,)."""
@@ -77,6 +79,7 @@ def _kernel_row(x, Z, s2, inv_ell2, bias, w):  # pragma: no cover - compiled
     return rbf + bias + Z @ (w * x), rbf, s2 + bias + np.sum(w * x * x)
 
 
+@key_on(_rbf_matrix)
 @numba.njit(cache=True, nogil=True, error_model="numpy")  # a negative variance gives NaN, not an exception
 def _value(x, y, Z, W, L_mm, L_sigma, s2, inv_ell2, noise, bias, w):  # pragma: no cover - compiled
     """f(x) of the module docstring for data row y (D,)."""
@@ -88,6 +91,7 @@ def _value(x, y, Z, W, L_mm, L_sigma, s2, inv_ell2, noise, bias, w):  # pragma: 
     return 0.5 * np.sum(r * r) / var + 0.5 * y.size * np.log(var)
 
 
+@key_on(_rbf_matrix)
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _derivatives(x, y, Z, W, L_mm, L_sigma, s2, inv_ell2, noise, bias, w):  # pragma: no cover - compiled
     """(f, ∂f/∂x (q,), ∂²f/∂x² (q, q)) at x (module docstring)."""
@@ -133,6 +137,7 @@ def _derivatives(x, y, Z, W, L_mm, L_sigma, s2, inv_ell2, noise, bias, w):  # pr
     return f, grad, hess
 
 
+@key_on(_rbf_matrix)
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _newton(X0, Y, Z, W, L_mm, L_sigma, s2, inv_ell2, noise, bias, w, max_iter):  # pragma: no cover - compiled
     """(N, q) latent points after at most ``max_iter`` modified Newton iterations each (module docstring)."""

@@ -12,10 +12,9 @@ loop's exactly (``tests/test_rlmca_prox.py``), so the protocols' outputs do not 
 affordance protocol's 24 sampled split jobs (one thread) the fits took 4.6 s with the NumPy loop
 and 3.1 s compiled.
 
-numba caches each compiled function by its own file only: after an edit of
-:mod:`holigrasp.numpy_exact` or :mod:`holigrasp.metric.kernels`, the cached ``_iterate`` still holds
-the old code until this file's ``__pycache__/rlmca_prox.*`` entries are deleted (a clean checkout
-has none).
+numba caches each compiled function by its own file only; :func:`holigrasp.numba_cache.key_on` adds
+the files of :mod:`holigrasp.numpy_exact` and :mod:`holigrasp.metric.kernels`, whose code these
+functions inline, so an edit of either compiles them again.
 """
 
 from __future__ import annotations
@@ -24,11 +23,13 @@ import numba
 import numpy as np
 
 from holigrasp.metric.kernels import _margin_loss_grad
+from holigrasp.numba_cache import key_on
 from holigrasp.numpy_exact import column_norms, matmul_abt, matmul_atb, pairwise_sum
 
 SUFFICIENT_DECREASE = 1e-4  # SpaRSA's sigma: the share of the quadratic model's decrease a step must achieve
 
 
+@key_on(_margin_loss_grad, matmul_abt)
 @numba.njit(cache=True, nogil=True)
 def _smooth(L, X, targets, labels, weights, push, smooth, n_classes, dgemm):  # pragma: no cover - compiled
     """rlmca_loss_grad with λ = 0: the margin objective of L (d, D) and its (d, D) gradient."""
@@ -37,6 +38,7 @@ def _smooth(L, X, targets, labels, weights, push, smooth, n_classes, dgemm):  # 
     return value, matmul_atb(grad_z, X, dgemm)
 
 
+@key_on(column_norms)
 @numba.njit(cache=True, nogil=True)
 def _shrink(L, g, step, threshold):  # pragma: no cover - compiled
     """column_shrink(L − step·g, threshold): each column scaled by max(0, 1 − threshold/‖column‖)."""
@@ -51,6 +53,7 @@ def _shrink(L, g, step, threshold):  # pragma: no cover - compiled
     return out
 
 
+@key_on(_margin_loss_grad, pairwise_sum)
 @numba.njit(cache=True, nogil=True)
 def _iterate(L, f, g, step, X, targets, labels, weights, push, smooth, n_classes, lam, max_iter, tol, memory,
              dgemm):  # pragma: no cover - compiled  # fmt: skip
